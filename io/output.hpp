@@ -1,0 +1,89 @@
+// Output files: .vtu per output step, the .pvd series, CSV tables, atomic writes.
+#pragma once
+
+#include "sim/particles.hpp"
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace sph::io {
+
+// Thrown when a file cannot be written or read; what() names the file and the reason.
+class IoError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Creates `dir` (and parents) if needed and checks that a file can be created in it.
+// Throws IoError("output folder '...': <reason>") otherwise.
+void ensure_writable_dir(const std::filesystem::path& dir);
+
+// Calls write(tmp) with a temporary path beside `target`, then renames tmp onto target, so a killed
+// run never leaves a truncated file under the final name. Removes tmp and rethrows if write throws.
+void write_atomic(const std::filesystem::path& target,
+                  const std::function<void(const std::filesystem::path& tmp)>& write);
+// Convenience: writes a whole text file atomically.
+void write_text_atomic(const std::filesystem::path& target, const std::string& text);
+
+// particles_<step>.vtu: VTK XML unstructured grid, binary appended, zlib-compressed; one vertex
+// cell per particle; point arrays velocity (3 components, zero-padded for D < 3), density,
+// pressure, phase, id; field data TIME (and STEP). Positions are zero-padded to 3-D. Atomic.
+template <int D>
+void write_vtu(const std::filesystem::path& file, const ParticleView<D>& view);
+
+// Everything read back from a .vtu written by write_vtu (for `sph render` and tests).
+struct VtuData {
+  int dimension = 2;  // inferred: 1, 2 or 3 from which coordinates are not all zero, or FieldData
+  std::vector<double> x, y, z, ux, uy, uz, density, pressure;
+  std::vector<std::int32_t> phase;
+  std::vector<std::int64_t> id;
+  double time = 0.0;
+  long step = 0;
+};
+VtuData read_vtu(const std::filesystem::path& file);
+
+// particles.pvd: the series of .vtu files with their real times; rewritten atomically on add().
+class PvdSeries {
+ public:
+  explicit PvdSeries(std::filesystem::path file);
+  void add(double time, const std::string& vtu_filename);  // filename relative to the .pvd folder
+  const std::filesystem::path& file() const { return file_; }
+
+ private:
+  std::filesystem::path file_;
+  std::vector<std::pair<double, std::string>> entries_;
+};
+
+// A whole CSV table, written atomically. Numbers with full round-trip precision (%.17g) unless a
+// column is integral.
+void write_csv(const std::filesystem::path& file, const std::vector<std::string>& header,
+               const std::vector<std::vector<double>>& rows);
+
+// Reads a numeric CSV with a header line (used for reference data and tests).
+struct CsvTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<double>> rows;
+  int column(const std::string& name) const;  // -1 if absent
+};
+CsvTable read_csv(const std::filesystem::path& file);
+
+// A CSV file that grows a line at a time during a run (diagnostics.csv). Each line is written
+// whole and flushed, so a killed run leaves only complete lines.
+class CsvLog {
+ public:
+  CsvLog(const std::filesystem::path& file, const std::vector<std::string>& header);
+  void row(const std::vector<double>& values);
+
+ private:
+  std::filesystem::path file_;
+  std::FILE* fp_ = nullptr;
+
+ public:
+  ~CsvLog();
+  CsvLog(const CsvLog&) = delete;
+  CsvLog& operator=(const CsvLog&) = delete;
+};
+
+}  // namespace sph::io

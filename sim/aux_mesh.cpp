@@ -1,0 +1,2 @@
+// Placeholder: implemented by the auxiliary-mesh work.
+#include "aux_mesh.hpp"

@@ -1,0 +1,88 @@
+// The auxiliary mesh of the paper (sections 3, 4.1, 5.2): a cell-centred Cartesian mesh covering the
+// domain, on which the two pressure-correction Poisson problems are solved,
+//   (3.4)   div( (1/rho) grad dP1 ) = (1/dt) div U*
+//   (3.12)  (1/rho0) div( (rho^n/rho0) grad dP2 ) = (2/dt^2) (1 - rho~/rho0)
+// Walls: zero normal derivative (homogeneous Neumann); periodic sides: periodic.
+#pragma once
+
+#include "types.hpp"
+
+#include <array>
+#include <cstddef>
+#include <memory>
+#include <span>
+#include <vector>
+
+namespace sph {
+
+template <int D>
+class AuxMesh {
+ public:
+  // Cells per axis = max(1, round(extent / target_spacing)); the actual spacing fills the box exactly.
+  AuxMesh(const Box<D>& domain, double target_spacing, const std::array<bool, D>& periodic);
+
+  const Box<D>& domain() const { return domain_; }
+  int cells(int axis) const { return n_[axis]; }
+  double spacing(int axis) const { return dx_[axis]; }
+  bool periodic(int axis) const { return periodic_[axis]; }
+  std::size_t size() const { return size_; }
+  double cell_volume() const;
+
+  std::size_t index(const std::array<int, D>& ijk) const;  // x fastest
+  std::array<int, D> ijk(std::size_t index) const;
+  Vec<D> centre(std::size_t index) const;
+
+  // Value of a cell field at a point: multilinear interpolation between cell centres; beyond the
+  // outermost centres next to a wall the field is continued with zero normal derivative, across a
+  // periodic side periodically.
+  double interpolate(std::span<const double> field, const Vec<D>& x) const;
+  // Gradient of a cell field at a point, second order in the interior, with the zero normal
+  // derivative at walls and periodic continuation at periodic sides.
+  Vec<D> gradient(std::span<const double> field, const Vec<D>& x) const;
+
+ private:
+  Box<D> domain_;
+  std::array<int, D> n_{};
+  std::array<double, D> dx_{};
+  std::array<bool, D> periodic_{};
+  std::size_t size_ = 0;
+};
+
+// Solves div(beta grad phi) = q on an AuxMesh with second-order finite volumes (5-point stencil in
+// 2-D), beta given per cell and averaged to faces harmonically. The Neumann / periodic problem is
+// singular: the mean of q is removed (compatibility condition, integral of q = 0) and the constant is
+// fixed by making the mean of phi zero. SuiteSparse CHOLMOD does the factorisations.
+template <int D>
+class PoissonSolver {
+ public:
+  enum class VariableStrategy {
+    Refactor,          // reuse the symbolic analysis, refactor numerically when beta changes
+    PreconditionedCG,  // keep the constant-coefficient factor and use it to precondition CG
+  };
+
+  explicit PoissonSolver(const AuxMesh<D>& mesh);
+  ~PoissonSolver();
+  PoissonSolver(const PoissonSolver&) = delete;
+  PoissonSolver& operator=(const PoissonSolver&) = delete;
+
+  // Constant coefficient: the matrix is assembled and factored once; later calls with the same beta
+  // do nothing.
+  void set_constant_coefficient(double beta);
+  // Variable coefficient per cell (size() values).
+  void set_coefficient(std::span<const double> beta, VariableStrategy strategy);
+
+  // Solves for phi (size() values). Removes the mean of q first.
+  void solve(std::span<const double> q, std::span<double> phi);
+
+  // Counters, so tests can prove that factors are reused.
+  int symbolic_analyses() const;
+  int numeric_factorisations() const;
+  int last_iterations() const;      // CG iterations of the last solve (0 for a direct solve)
+  double last_residual() const;     // relative residual of the last solve
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace sph

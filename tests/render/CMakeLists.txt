@@ -1,0 +1,1 @@
+# Render tests (label `render`): filled in by the rendering work.
