@@ -1,0 +1,394 @@
+#include "run.hpp"
+
+#include "cases/analysis.hpp"
+#include "cases/scene.hpp"
+#include "cases/schema.hpp"
+#include "io/config.hpp"
+#include "io/output.hpp"
+#include "render/render.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace sph::app {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+void error(const std::string& msg) { fmt::print(stderr, "sph: error: {}\n", msg); }
+void warn(const std::string& msg) { fmt::print(stderr, "sph: warning: {}\n", msg); }
+
+io::Config load_case(const RunOptions& o) {
+  if (!fs::exists(o.case_file))
+    throw io::CaseError(fmt::format("{}: no such case file", o.case_file.string()));
+  return io::Config::load(o.case_file, cases::case_schema(), o.overrides);
+}
+
+template <int D>
+std::string describe_limits(const TimeStepLimits& l) {
+  std::string s;
+  auto add = [&](const char* name, double v) {
+    if (std::isfinite(v)) s += fmt::format("{}{} {:.4g}", s.empty() ? "" : ", ", name, v);
+  };
+  add("cfl", l.cfl);
+  add("viscous", l.viscous);
+  add("body-force", l.body_force);
+  add("sound-speed", l.sound);
+  return s;
+}
+
+// Warns about every stability limit a fixed dt exceeds.
+template <int D>
+void warn_dt(const Solver<D>& s) {
+  const auto& p = s.params();
+  if (p.dt <= 0) return;
+  const auto l = s.limits();
+  const std::pair<const char*, double> all[] = {
+      {"cfl", l.cfl}, {"viscous", l.viscous}, {"body-force", l.body_force}, {"sound-speed", l.sound}};
+  for (const auto& [name, v] : all)
+    if (p.dt > v)
+      warn(fmt::format("time.dt = {:.4g} exceeds the {} limit {:.4g} ({:.2f} x); the run may be unstable",
+                       p.dt, name, v, p.dt / v));
+}
+
+template <int D>
+void write_offenders(const fs::path& file, const Solver<D>& s, const BlowUp& b) {
+  std::vector<std::vector<double>> rows;
+  const auto& ps = s.particles();
+  for (std::size_t a : b.particles) {
+    std::vector<double> r{static_cast<double>(ps.id[a])};
+    for (int k = 0; k < D; ++k) r.push_back(ps.r[a][k]);
+    for (int k = 0; k < D; ++k) r.push_back(ps.u[a][k]);
+    r.push_back(ps.rho[a]);
+    r.push_back(ps.p[a]);
+    rows.push_back(std::move(r));
+    if (rows.size() >= 10000) break;
+  }
+  std::vector<std::string> header{"id"};
+  const char* axes[] = {"x", "y", "z"};
+  for (int k = 0; k < D; ++k) header.push_back(axes[k]);
+  for (int k = 0; k < D; ++k) header.push_back(std::string("u") + axes[k]);
+  header.push_back("density");
+  header.push_back("pressure");
+  io::write_csv(file, header, rows);
+}
+
+render::FrameOptions frame_options(const io::Config& cfg, double h) {
+  render::FrameOptions f;
+  f.backend = cfg.get_string("render.backend") == "egl" ? render::Backend::EGL : render::Backend::OSMesa;
+  f.width = static_cast<int>(cfg.get_int("render.width"));
+  f.height = static_cast<int>(cfg.get_int("render.height"));
+  f.color_by = cfg.get_string("render.color_by");
+  f.glyphs = cfg.get_bool("render.glyphs");
+  f.streamlines = cfg.get_bool("render.streamlines");
+  f.stream_function = cfg.get_bool("render.stream_function");
+  f.smoothing_length = h;
+  f.title = cfg.get_string("case.name");
+  return f;
+}
+
+// Schedules events every `interval` of simulated time and/or every `every` steps.
+struct Schedule {
+  double interval = 0;
+  long every = 0;
+  double next_time = 0;
+  void start(double t) { next_time = interval > 0 ? t + interval : INFINITY; }
+  bool due(double t, long step, double dt) {
+    bool d = every > 0 && step % every == 0;
+    if (interval > 0 && t >= next_time - 1e-9 * dt) {
+      d = true;
+      while (next_time <= t + 1e-9 * dt) next_time += interval;
+    }
+    return d;
+  }
+};
+
+template <int D>
+int run_dim(const io::Config& cfg, const RunOptions& opt) {
+  const auto t_start = Clock::now();
+  auto scene = cases::build_scene<D>(cfg);
+  auto analysis = cases::make_analysis<D>(cfg, scene);
+  fs::path out = opt.out_dir ? *opt.out_dir
+                 : !cfg.get_string("output.dir").empty() ? fs::path(cfg.get_string("output.dir"))
+                                                         : fs::path("output") / scene.name;
+  std::unique_ptr<Solver<D>> solver_ptr;
+  try {
+    solver_ptr = std::make_unique<Solver<D>>(scene.params, scene.particles);
+  } catch (const std::invalid_argument& e) {
+    throw io::CaseError(fmt::format("{}: {}", cfg.origin(), e.what()));
+  }
+  Solver<D>& solver = *solver_ptr;
+  io::ensure_writable_dir(out);
+  io::write_text_atomic(out / "case.toml", cfg.to_toml());
+
+  const bool say = !opt.quiet;
+  const auto lim = solver.limits();
+  if (say) {
+    fmt::print("sph: case '{}' ({}-D, {} particles, dx = {:.4g}, h = {:.4g}, scheme {}) -> {}\n",
+               scene.name, D, solver.particles().size(), scene.spacing, scene.params.h,
+               to_string(scene.params.scheme), out.string());
+    fmt::print("sph: stability limits: {}; binding: {}\n", describe_limits<D>(lim), lim.binding());
+    fmt::print("sph: time step {}: {:.4g}\n", scene.params.dt > 0 ? "fixed" : "from the limits",
+               solver.next_dt());
+  }
+  warn_dt(solver);
+
+  // Observers: .vtu/.pvd, diagnostics.csv, frames.
+  const bool vtu = cfg.get_bool("output.vtu");
+  io::PvdSeries pvd(out / "particles.pvd");
+  io::CsvLog diag(out / "diagnostics.csv",
+                  {"step", "time", "dt", "kinetic_energy", "density_rms", "divergence_rms",
+                   "wall_seconds", "mesh_density_rms", "max_speed"});
+  const long diag_every = static_cast<long>(cfg.get_int("output.diagnostics_every"));
+  auto log_diag = [&]() {
+    const auto& d = solver.diagnostics();
+    diag.row({static_cast<double>(solver.step_count()), solver.time(), solver.last_dt(), d.kinetic_energy,
+              d.density_rms, d.divergence_rms, seconds_since(t_start), d.mesh_density_rms, d.max_speed});
+  };
+  long last_output_step = -1;
+  auto write_output = [&]() {
+    if (solver.step_count() == last_output_step) return;
+    last_output_step = solver.step_count();
+    if (vtu) {
+      const std::string name = fmt::format("particles_{:06d}.vtu", solver.step_count());
+      io::write_vtu<D>(out / name, solver.view());
+      pvd.add(solver.time(), name);
+    }
+    analysis->on_output(solver);
+  };
+
+  std::unique_ptr<render::FrameRenderer> renderer;
+  double render_seconds = 0;
+  long last_frame_step = -1;
+  const bool frames_wanted = opt.render && D == 2 &&
+                             (cfg.get_int("render.every") > 0 || cfg.get_float("render.interval") > 0 ||
+                              cfg.get_bool("render.final"));
+  auto render_frame = [&]() {
+    if constexpr (D == 2) {
+      if (!frames_wanted || solver.step_count() == last_frame_step) return;
+      last_frame_step = solver.step_count();
+      const auto t0 = Clock::now();
+      if (!renderer) renderer = std::make_unique<render::FrameRenderer>(frame_options(cfg, scene.params.h));
+      fs::create_directories(out / "frames");
+      renderer->render(solver.view(), out / "frames" / fmt::format("frame_{:06d}.png", solver.step_count()));
+      render_seconds += seconds_since(t0);
+    }
+  };
+
+  Schedule outputs{cfg.get_float("output.interval"), static_cast<long>(cfg.get_int("output.every"))};
+  Schedule frames{cfg.get_float("render.interval"), static_cast<long>(cfg.get_int("render.every"))};
+  outputs.start(solver.time());
+  frames.start(solver.time());
+  std::vector<double> extra_times = analysis->output_times();
+  std::sort(extra_times.begin(), extra_times.end());
+  std::size_t next_extra = 0;
+
+  log_diag();
+  write_output();
+  if (frames.every > 0 || frames.interval > 0) render_frame();
+
+  const double t_end = scene.end_time;
+  const double steady_tol = scene.steady_tolerance;
+  const double steady_every = outputs.interval > 0 ? outputs.interval : t_end / 100;
+  double steady_next = solver.time() + steady_every, steady_ke = solver.diagnostics().kinetic_energy;
+  bool steady = false;
+  auto last_progress = Clock::now();
+  std::string stop_reason = "end time reached";
+  try {
+    while (solver.time() < t_end * (1 - 1e-12)) {
+      if (scene.max_steps > 0 && solver.step_count() >= scene.max_steps) {
+        stop_reason = "time.max_steps reached";
+        break;
+      }
+      double dt = solver.next_dt();
+      // Land exactly on the analysis' output instants, output.interval instants and the end time.
+      double target = t_end;
+      while (next_extra < extra_times.size() && extra_times[next_extra] <= solver.time() * (1 + 1e-12))
+        ++next_extra;
+      if (next_extra < extra_times.size()) target = std::min(target, extra_times[next_extra]);
+      if (outputs.interval > 0) target = std::min(target, outputs.next_time);
+      if (solver.time() + dt > target * (1 - 1e-12)) dt = target - solver.time();
+      // Avoid a sliver step right after: stretch up to 1 % rather than take a tiny extra step.
+      solver.step(dt);
+      analysis->on_step(solver);
+      const long n = solver.step_count();
+      if (n % diag_every == 0) log_diag();
+      bool out_due = outputs.due(solver.time(), n, dt);
+      if (next_extra < extra_times.size() && std::abs(solver.time() - extra_times[next_extra]) <= 1e-9 * std::max(1.0, t_end))
+        out_due = true;
+      if (out_due) write_output();
+      if (frames.due(solver.time(), n, dt)) render_frame();
+      if (steady_tol > 0 && solver.time() >= steady_next) {
+        const double ke = solver.diagnostics().kinetic_energy;
+        const double rate = std::abs(ke - steady_ke) / (std::max(ke, 1e-300) * (steady_every));
+        steady_ke = ke;
+        steady_next += steady_every;
+        if (rate < steady_tol) {
+          steady = true;
+          stop_reason = fmt::format("steady state: |dKE/dt|/KE = {:.3g} < {:.3g}", rate, steady_tol);
+          break;
+        }
+      }
+      if (say && seconds_since(last_progress) > 5.0) {
+        last_progress = Clock::now();
+        const double el = seconds_since(t_start), frac = solver.time() / t_end;
+        fmt::print("sph: step {} t = {:.5g} ({:.1f} %) dt = {:.3g} {:.0f} steps/s ETA {:.0f} s\n", n,
+                   solver.time(), 100 * frac, dt, n / el, el * (1 - frac) / std::max(frac, 1e-12));
+        std::fflush(stdout);
+      }
+    }
+  } catch (const BlowUp& b) {
+    error(b.what());
+    error(fmt::format("hint: the step failed the '{}' check; reduce time.dt (or time.cfl / time.viscous / time.sound) "
+                      "below the binding limit, or refine the spacing. The last good output is kept in {}",
+                      b.check, out.string()));
+    write_offenders(out / "blowup_particles.csv", solver, b);
+    log_diag();
+    return kBlowUp;
+  }
+  (void)steady;
+  if (solver.step_count() % diag_every != 0) log_diag();
+  write_output();
+  if (cfg.get_bool("render.final") || frames.every > 0 || frames.interval > 0) render_frame();
+
+  auto res = analysis->finish(solver, out);
+  if (opt.render && cfg.get_bool("analysis.charts")) {
+    const auto t0 = Clock::now();
+    const auto backend = cfg.get_string("render.backend") == "egl" ? render::Backend::EGL : render::Backend::OSMesa;
+    for (const auto& [file, spec] : res.charts) render::write_chart(spec, file, backend);
+    render_seconds += seconds_since(t0);
+  }
+  const double wall = seconds_since(t_start);
+  std::vector<std::vector<double>> fig_rows;
+  std::ostringstream summary;
+  summary << "key,value\n";
+  summary << fmt::format("steps,{}\nsimulated_time,{:.17g}\nwall_seconds,{:.6g}\nrender_seconds,{:.6g}\nparticles,{}\n",
+                         solver.step_count(), solver.time(), wall, render_seconds, solver.particles().size());
+  for (const auto& [k, v] : res.figures) summary << fmt::format("{},{:.17g}\n", k, v);
+  io::write_text_atomic(out / "summary.csv", summary.str());
+  fmt::print("sph: {} after {} steps, t = {:.6g}, wall {:.2f} s (render {:.2f} s)\n", stop_reason,
+             solver.step_count(), solver.time(), wall, render_seconds);
+  for (const auto& line : res.summary) fmt::print("{}\n", line);
+  return kOk;
+}
+
+template <int D>
+int check_dim(const io::Config& cfg) {
+  auto scene = cases::build_scene<D>(cfg);
+  auto analysis = cases::make_analysis<D>(cfg, scene);
+  std::unique_ptr<Solver<D>> s;
+  try {
+    s = std::make_unique<Solver<D>>(scene.params, scene.particles);
+  } catch (const std::invalid_argument& e) {
+    throw io::CaseError(fmt::format("{}: {}", cfg.origin(), e.what()));
+  }
+  const auto l = s->limits();
+  fmt::print("case '{}': {}-D, {} particles, dx = {:.4g}, h = {:.4g}, scheme {}\n", scene.name, D,
+             s->particles().size(), scene.spacing, scene.params.h, to_string(scene.params.scheme));
+  fmt::print("stability limits: {}\nbinding limit: {} = {:.4g}\n", describe_limits<D>(l), l.binding(), l.min());
+  fmt::print("time step: {} {:.4g}; {} steps to t = {:g}\n", scene.params.dt > 0 ? "fixed" : "automatic",
+             s->next_dt(), static_cast<long>(std::ceil(scene.end_time / s->next_dt())), scene.end_time);
+  warn_dt(*s);
+  const auto counts = s->neighbour_counts();
+  int mn = 1 << 30, mx = 0;
+  double mean = 0;
+  for (int c : counts) {
+    mn = std::min(mn, c);
+    mx = std::max(mx, c);
+    mean += c;
+  }
+  mean /= static_cast<double>(counts.size());
+  fmt::print("neighbours within 2h (mirrors included): min {}, mean {:.1f}, max {}\n", mn, mean, mx);
+  // Overlapping and out-of-domain initial particles.
+  const auto& ps = s->particles();
+  long outside = 0;
+  for (const auto& x : ps.r)
+    if (!scene.params.domain.contains(x)) ++outside;
+  long overlaps = 0;
+  const double tiny = 1e-3 * scene.spacing;
+  CellList<D> cl;
+  Box<D> b = scene.params.domain;
+  cl.build(ps.r, b, 2 * scene.params.h);
+  cl.for_each_pair(ps.r, ps.size(), tiny, [&](int, int, const Vec<D>&, double) { ++overlaps; });
+  fmt::print("particles outside the domain: {}; overlapping pairs (closer than 1e-3 dx): {}\n", outside, overlaps);
+  if (outside > 0 || overlaps > 0) {
+    error(fmt::format("{}: the initial particles are not valid", cfg.origin()));
+    return kBadInput;
+  }
+  if (mn < 4) warn(fmt::format("some particles have only {} neighbours: raise particles.h_factor", mn));
+  fmt::print("ok\n");
+  return kOk;
+}
+
+template <template <int> class F, class... A>
+int dispatch(int dim, A&&... a) {
+  switch (dim) {
+    case 1: return F<1>::call(std::forward<A>(a)...);
+    case 2: return F<2>::call(std::forward<A>(a)...);
+    default: return F<3>::call(std::forward<A>(a)...);
+  }
+}
+template <int D>
+struct RunD {
+  static int call(const io::Config& c, const RunOptions& o) { return run_dim<D>(c, o); }
+};
+template <int D>
+struct CheckD {
+  static int call(const io::Config& c) { return check_dim<D>(c); }
+};
+
+template <class F>
+int guarded(F&& f) {
+  try {
+    return f();
+  } catch (const io::CaseError& e) {
+    error(e.what());
+    return kBadInput;
+  } catch (const io::IoError& e) {
+    error(e.what());
+    return kBadInput;
+  } catch (const render::RenderError& e) {
+    error(fmt::format("rendering failed: {} (run with --no-render to skip frames and charts)", e.what()));
+    return kInternalError;
+  } catch (const std::exception& e) {
+    error(fmt::format("internal error: {}", e.what()));
+    return kInternalError;
+  }
+}
+
+}  // namespace
+
+int run(const RunOptions& o) {
+  return guarded([&] {
+    const auto cfg = load_case(o);
+    return dispatch<RunD>(static_cast<int>(cfg.get_int("case.dimension")), cfg, o);
+  });
+}
+
+int check(const RunOptions& o) {
+  return guarded([&] {
+    const auto cfg = load_case(o);
+    return dispatch<CheckD>(static_cast<int>(cfg.get_int("case.dimension")), cfg);
+  });
+}
+
+std::string case_format_markdown() {
+  return "# Case-file format\n\nGenerated from the schema in `cases/schema.cpp` by `sph docs`; do not edit by hand.\n"
+         "Every key, its type, unit, default and allowed range. A key without a default is required.\n"
+         "Any key can be overridden on the command line: `sph run CASE.toml --set section.key=value`.\n\n" +
+         cases::case_schema().markdown();
+}
+
+}  // namespace sph::app

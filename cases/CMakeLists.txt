@@ -1,3 +1,4 @@
-# cases/: the scenes' own C++ (what a case file cannot say): comparisons with references.
-add_library(sph_cases STATIC scenes.cpp)
-target_link_libraries(sph_cases PUBLIC sph_sim sph_io PRIVATE fmt::fmt sph_warnings)
+# cases/: the scenes' schema, set-up and the C++ a case file cannot say (comparisons with references).
+add_library(sph_cases STATIC schema.cpp scene.cpp analytic.cpp analysis.cpp)
+target_link_libraries(sph_cases PUBLIC sph_sim sph_io sph_core PRIVATE fmt::fmt sph_warnings)
+target_compile_definitions(sph_cases PRIVATE SPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

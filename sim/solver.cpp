@@ -1,0 +1,320 @@
+#include "solver.hpp"
+
+#include "incompressible.hpp"
+#include "sph_sums.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace sph {
+
+const char* to_string(Scheme s) {
+  switch (s) {
+    case Scheme::Wcsph: return "wcsph";
+    case Scheme::Projection: return "projection";
+    case Scheme::ProjectionDensity: return "projection-density";
+  }
+  return "?";
+}
+
+const char* to_string(Eos e) { return e == Eos::Isothermal ? "isothermal" : "tait"; }
+
+double TimeStepLimits::min() const { return std::min({cfl, viscous, body_force, sound}); }
+
+const char* TimeStepLimits::binding() const {
+  const double m = min();
+  if (m == sound) return "sound-speed";
+  if (m == viscous) return "viscous";
+  if (m == body_force) return "body-force";
+  return "cfl";
+}
+
+template <int D>
+Solver<D>::Solver(const SolverParams<D>& params, Particles<D> initial, double time, long step)
+    : params_(params), kernel_(params.h), ps_(std::move(initial)), time_(time), step_(step) {
+  if (!(params_.h > 0)) throw std::invalid_argument("smoothing length must be > 0");
+  if (params_.scheme == Scheme::Wcsph && !(params_.sound_speed > 0))
+    throw std::invalid_argument("the weakly compressible scheme needs a sound speed > 0");
+  for (int k = 0; k < D; ++k) {
+    const bool lo_p = params_.sides[k][0].kind == SideKind::Periodic;
+    const bool hi_p = params_.sides[k][1].kind == SideKind::Periodic;
+    if (lo_p != hi_p)
+      throw std::invalid_argument("a periodic side needs a periodic opposite side (axis " +
+                                  std::to_string(k) + ")");
+  }
+  // The cell mesh covers the domain and the ghost layer of width 2h around it.
+  cell_bounds_ = params_.domain;
+  for (int k = 0; k < D; ++k) {
+    cell_bounds_.lo[k] -= kernel_.support();
+    cell_bounds_.hi[k] += kernel_.support();
+  }
+  if (params_.scheme != Scheme::Wcsph)
+    corrector_ = std::make_unique<IncompressibleCorrector<D>>(*this);
+  if (params_.dt <= 0 && !std::isfinite(limits().min()))
+    throw std::invalid_argument(
+        "no stability limit applies to choose the time step (inviscid, no body force, no velocity "
+        "scale): give a time step");
+  build_neighbourhood();
+  compute_density();
+  compute_pressure();
+  compute_diagnostics();
+}
+
+template <int D>
+Solver<D>::~Solver() = default;
+
+template <int D>
+void Solver<D>::build_neighbourhood() {
+  build_ghosts<D>(ps_.r, params_.domain, params_.sides, kernel_.support(), ghosts_);
+  const std::size_t n = ps_.size(), ng = ghosts_.size(), nt = n + ng;
+  ext_r_.resize(nt);
+  ext_u_.resize(nt);
+  ext_m_.resize(nt);
+  ext_rho_.resize(nt);
+  ext_p_.resize(nt);
+  ext_mu_.resize(nt);
+  std::copy(ps_.r.begin(), ps_.r.end(), ext_r_.begin());
+  std::copy(ghosts_.r.begin(), ghosts_.r.end(), ext_r_.begin() + static_cast<std::ptrdiff_t>(n));
+  std::copy(ps_.m.begin(), ps_.m.end(), ext_m_.begin());
+  for (std::size_t g = 0; g < ng; ++g) ext_m_[n + g] = ps_.m[ghosts_.source[g]];
+  // Scalars carried over from the last density / pressure evaluation until they are recomputed.
+  for (std::size_t i = 0; i < nt; ++i) {
+    const std::size_t src = i < n ? i : static_cast<std::size_t>(ghosts_.source[i - n]);
+    ext_rho_[i] = ps_.rho[src];
+    ext_p_[i] = ps_.p[src];
+    ext_mu_[i] = ps_.rho[src] * params_.nu;
+  }
+  refresh_ghost_velocities();
+  cells_.build(ext_r_, cell_bounds_, kernel_.support());
+  neighbourhood_current_ = true;
+}
+
+template <int D>
+void Solver<D>::refresh_ghost_velocities() {
+  const std::size_t n = ps_.size();
+  std::copy(ps_.u.begin(), ps_.u.end(), ext_u_.begin());
+  for (std::size_t g = 0; g < ghosts_.size(); ++g)
+    ext_u_[n + g] = ghosts_.velocity(g, ps_.u[ghosts_.source[g]]);
+}
+
+template <int D>
+void Solver<D>::compute_density() {
+  const std::size_t n = ps_.size();
+  const bool nd = params_.number_density;
+  sum_.assign(n, 0.0);
+  cells_.for_each_pair(ext_r_, n, kernel_.support(),
+                       DensitySum<D>{kernel_, ext_m_, sum_, n, nd});
+  const double w0 = kernel_.value(0.0);
+  for (std::size_t a = 0; a < n; ++a)
+    ps_.rho[a] = nd ? ps_.m[a] * (sum_[a] + w0) : sum_[a] + ps_.m[a] * w0;
+  for (std::size_t a = 0; a < n; ++a) ext_rho_[a] = ps_.rho[a];
+  for (std::size_t g = 0; g < ghosts_.size(); ++g) ext_rho_[n + g] = ps_.rho[ghosts_.source[g]];
+  for (std::size_t i = 0; i < n + ghosts_.size(); ++i) ext_mu_[i] = ext_rho_[i] * params_.nu;
+}
+
+template <int D>
+void Solver<D>::compute_pressure() {
+  const std::size_t n = ps_.size();
+  if (params_.scheme == Scheme::Wcsph) {
+    const double c2 = params_.sound_speed * params_.sound_speed;
+    for (std::size_t a = 0; a < n; ++a) {
+      if (params_.eos == Eos::Isothermal) {
+        ps_.p[a] = c2 * ps_.rho[a];
+      } else {
+        const double g = params_.tait_gamma;
+        ps_.p[a] = params_.rho0 * c2 / g * (std::pow(ps_.rho[a] / params_.rho0, g) - 1.0);
+      }
+    }
+  }
+  // Incompressible schemes: p holds the pressure of the last projection (eq. 3.4).
+  for (std::size_t a = 0; a < n; ++a) ext_p_[a] = ps_.p[a];
+  for (std::size_t g = 0; g < ghosts_.size(); ++g) ext_p_[n + g] = ps_.p[ghosts_.source[g]];
+}
+
+template <int D>
+void Solver<D>::compute_accelerations() {
+  const std::size_t n = ps_.size();
+  acc_.assign(n, Vec<D>::Zero());
+  div_.assign(n, 0.0);
+  const double eta2 = params_.eta2_factor * params_.h * params_.h;
+  cells_.for_each_pair(ext_r_, n, kernel_.support(),
+                       MomentumSum<D>{kernel_, ext_u_, ext_m_, ext_rho_, ext_p_, ext_mu_, acc_, div_,
+                                      n, eta2, params_.scheme == Scheme::Wcsph});
+  for (std::size_t a = 0; a < n; ++a) {
+    acc_[a] += params_.gravity;
+    div_[a] /= ps_.rho[a];
+  }
+}
+
+template <int D>
+TimeStepLimits Solver<D>::limits() const {
+  TimeStepLimits lim;
+  const double h = params_.h;
+  double umax = params_.velocity_scale;
+  for (const auto& u : ps_.u) umax = std::max(umax, u.norm());
+  if (umax > 0) lim.cfl = params_.cfl_coefficient * h / umax;
+  if (params_.nu > 0) lim.viscous = params_.viscous_coefficient * h * h / params_.nu;
+  const double g = params_.gravity.norm();
+  if (g > 0) lim.body_force = params_.force_coefficient * std::sqrt(h / g);
+  if (params_.scheme == Scheme::Wcsph) lim.sound = params_.sound_coefficient * h / params_.sound_speed;
+  return lim;
+}
+
+template <int D>
+double Solver<D>::next_dt() const {
+  return params_.dt > 0 ? params_.dt : limits().min();
+}
+
+template <int D>
+void Solver<D>::wrap_periodic() {
+  for (int k = 0; k < D; ++k) {
+    if (params_.sides[k][0].kind != SideKind::Periodic) continue;
+    const double lo = params_.domain.lo[k], hi = params_.domain.hi[k], len = hi - lo;
+    for (auto& x : ps_.r) {
+      if (x[k] < lo) x[k] += len;
+      else if (x[k] >= hi) x[k] -= len;
+    }
+  }
+}
+
+template <int D>
+void Solver<D>::step(double dt) {
+  const std::size_t n = ps_.size();
+  // Right-hand sides at r^n: forces F_ab and body force, eq. (2.9).
+  compute_accelerations();
+  // First-order Euler, eqs. (4.1)-(4.2): U* = U^n + dt (g - sum_b F_ab); r~ = r^n + dt U*.
+  for (std::size_t a = 0; a < n; ++a) {
+    ps_.u[a] += dt * acc_[a];
+    ps_.r[a] += dt * ps_.u[a];
+  }
+  wrap_periodic();
+  neighbourhood_current_ = false;
+  // The incompressible corrections on the auxiliary mesh: positions by (3.12), then velocities
+  // by (3.4); wcsph has none.
+  if (corrector_) corrector_->apply(dt);
+  time_ += dt;
+  ++step_;
+  last_dt_ = dt;
+  check_blow_up(dt);
+  if (neighbourhood_current_) refresh_ghost_velocities();
+  else build_neighbourhood();
+  compute_density();
+  compute_pressure();
+  compute_diagnostics();
+}
+
+template <int D>
+void Solver<D>::check_blow_up(double dt) {
+  const std::size_t n = ps_.size();
+  std::vector<std::size_t> bad;
+  auto fail = [&](const std::string& check, const std::string& detail) {
+    std::ostringstream msg;
+    msg << "blow-up at step " << step_ << ", t = " << time_ << ": " << detail << " (dt = " << dt
+        << "; binding limit " << limits().binding() << " = " << limits().min() << ")";
+    throw BlowUp(msg.str(), step_, time_, check, bad);
+  };
+  for (std::size_t a = 0; a < n; ++a)
+    if (!ps_.r[a].allFinite() || !ps_.u[a].allFinite()) bad.push_back(a);
+  if (!bad.empty())
+    fail("non-finite", std::to_string(bad.size()) + " particle(s) with non-finite position or "
+                       "velocity (first id " + std::to_string(ps_.id[bad[0]]) + ")");
+  for (std::size_t a = 0; a < n; ++a)
+    for (int k = 0; k < D; ++k) {
+      const auto& s = params_.sides[k];
+      if ((is_wall(s[0].kind) && ps_.r[a][k] < params_.domain.lo[k]) ||
+          (is_wall(s[1].kind) && ps_.r[a][k] > params_.domain.hi[k])) {
+        bad.push_back(a);
+        break;
+      }
+    }
+  if (!bad.empty())
+    fail("escaped", std::to_string(bad.size()) + " particle(s) crossed a wall (first id " +
+                        std::to_string(ps_.id[bad[0]]) + ")");
+  double limit = params_.max_speed;
+  if (limit <= 0) {
+    limit = params_.velocity_scale > 0 ? 10.0 * params_.velocity_scale
+                                       : std::numeric_limits<double>::infinity();
+    if (params_.scheme == Scheme::Wcsph) limit = std::min(limit, params_.sound_speed);
+  }
+  double vmax = 0;
+  for (std::size_t a = 0; a < n; ++a) {
+    const double v = ps_.u[a].norm();
+    vmax = std::max(vmax, v);
+    if (v > limit) bad.push_back(a);
+  }
+  if (!bad.empty()) {
+    std::ostringstream d;
+    d << "runaway speed: " << bad.size() << " particle(s) faster than " << limit << " (max "
+      << vmax << ", first id " << ps_.id[bad[0]] << ")";
+    fail("runaway-speed", d.str());
+  }
+}
+
+template <int D>
+void Solver<D>::compute_diagnostics() {
+  const std::size_t n = ps_.size();
+  Diagnostics d;
+  double mean = 0;
+  for (std::size_t a = 0; a < n; ++a) {
+    d.kinetic_energy += 0.5 * ps_.m[a] * ps_.u[a].squaredNorm();
+    d.max_speed = std::max(d.max_speed, ps_.u[a].norm());
+    mean += ps_.rho[a];
+  }
+  mean /= static_cast<double>(std::max<std::size_t>(n, 1));
+  double var = 0;
+  for (std::size_t a = 0; a < n; ++a) var += (ps_.rho[a] - mean) * (ps_.rho[a] - mean);
+  d.density_rms = std::sqrt(var / static_cast<double>(std::max<std::size_t>(n, 1))) / params_.rho0;
+  // Velocity divergence of the current state: (1/rho_a) sum_b m_b U_ba . grad_a W_ab.
+  div_.assign(n, 0.0);
+  cells_.for_each_pair(ext_r_, n, kernel_.support(), [&](int a, int b, const Vec<D>& rab, double r) {
+    const double s = -(ext_u_[a] - ext_u_[b]).dot(kernel_.gradient(rab, r));
+    div_[a] += ext_m_[b] * s;
+    if (static_cast<std::size_t>(b) < n) div_[b] += ext_m_[a] * s;
+  });
+  double dsum = 0;
+  for (std::size_t a = 0; a < n; ++a) {
+    const double da = div_[a] / ps_.rho[a];
+    dsum += da * da;
+  }
+  d.divergence_rms = std::sqrt(dsum / static_cast<double>(std::max<std::size_t>(n, 1)));
+  if (corrector_) d.mesh_density_rms = corrector_->mesh_density_rms();
+  diag_ = d;
+}
+
+template <int D>
+std::vector<int> Solver<D>::neighbour_counts() {
+  if (!neighbourhood_current_) build_neighbourhood();
+  const std::size_t n = ps_.size();
+  std::vector<int> count(n, 0);
+  cells_.for_each_pair(ext_r_, n, kernel_.support(), [&](int a, int b, const Vec<D>&, double) {
+    ++count[a];
+    if (static_cast<std::size_t>(b) < n) ++count[b];
+  });
+  return count;
+}
+
+template <int D>
+std::vector<Vec<D>> Solver<D>::interpolate_velocity(const std::vector<Vec<D>>& points) {
+  if (!neighbourhood_current_) build_neighbourhood();
+  std::vector<Vec<D>> out;
+  out.reserve(points.size());
+  for (const auto& x : points) {
+    Vec<D> num = Vec<D>::Zero();
+    double den = 0;
+    cells_.for_each_near(ext_r_, x, kernel_.support(), [&](int b, const Vec<D>&, double r) {
+      const double vw = ext_m_[b] / ext_rho_[b] * kernel_.value(r);
+      num += vw * ext_u_[b];
+      den += vw;
+    });
+    out.push_back(den > 0 ? Vec<D>(num / den)
+                          : Vec<D>::Constant(std::numeric_limits<double>::quiet_NaN()));
+  }
+  return out;
+}
+
+template class Solver<1>;
+template class Solver<2>;
+template class Solver<3>;
+
+}  // namespace sph

@@ -1,0 +1,410 @@
+#include "analysis.hpp"
+
+#include "analytic.hpp"
+#include "io/output.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+namespace sph::cases {
+
+std::filesystem::path reference_dir() {
+  if (const char* env = std::getenv("SPH_REFERENCE_DIR")) return env;
+  return std::filesystem::path(SPH_SOURCE_DIR) / "cases" / "reference";
+}
+
+namespace {
+
+using render::ChartSpec;
+using render::Series;
+
+ChartSpec chart(std::string title, std::string x_label, std::string y_label,
+                std::vector<Series> series) {
+  ChartSpec c;
+  c.title = std::move(title);
+  c.x_label = std::move(x_label);
+  c.y_label = std::move(y_label);
+  c.series = std::move(series);
+  return c;
+}
+
+bool near_time(double t, double target, double dt_scale) {
+  return std::abs(t - target) <= 1e-9 * std::max(1.0, std::abs(target)) + 1e-6 * dt_scale;
+}
+
+// Couette and Poiseuille (paper section 5.3): periodic in x, plates at y = lo and y = hi; profiles at
+// 4 (nu t)^(1/2) / L = 0.25, 0.5, 1, 1.5, 2 and at the end of the run (steady state).
+class ChannelAnalysis final : public Analysis<2> {
+ public:
+  ChannelAnalysis(bool couette, const Scene<2>& sc) : couette_(couette), sc_(sc) {
+    y0_ = sc.params.domain.lo[1];
+    L_ = sc.params.domain.extent()[1];
+    nu_ = sc.params.nu;
+    drive_ = couette ? sc.params.sides[1][1].velocity[0] : sc.params.gravity[0];
+    u_steady_max_ = couette ? std::abs(drive_) : std::abs(drive_) * L_ * L_ / (8.0 * nu_);
+    for (double tau : {0.25, 0.5, 1.0, 1.5, 2.0}) {
+      const double t = std::pow(tau * L_ / 4.0, 2) / nu_;
+      if (t < sc.end_time) times_.push_back(t);
+    }
+  }
+
+  std::vector<double> output_times() const override { return times_; }
+
+  double exact(double y, double t) const {
+    return couette_ ? couette_velocity(y - y0_, t, L_, nu_, drive_)
+                    : poiseuille_velocity(y - y0_, t, L_, nu_, drive_);
+  }
+
+  void on_output(Solver<2>& s) override {
+    const double t = s.time();
+    const bool wanted = std::any_of(times_.begin(), times_.end(),
+                                    [&](double x) { return near_time(t, x, s.last_dt()); });
+    const bool final = t >= sc_.end_time * (1 - 1e-12) || (sc_.max_steps > 0 && s.step_count() >= sc_.max_steps);
+    if (!wanted && !final) return;
+    // Row averages: particles binned by y into rows of the initial spacing.
+    const int rows = std::max(1, static_cast<int>(std::lround(L_ / sc_.spacing)));
+    std::vector<double> ysum(rows, 0.0), usum(rows, 0.0), cnt(rows, 0.0);
+    const auto& ps = s.particles();
+    for (std::size_t a = 0; a < ps.size(); ++a) {
+      const int r = std::clamp(static_cast<int>((ps.r[a][1] - y0_) / L_ * rows), 0, rows - 1);
+      ysum[r] += ps.r[a][1];
+      usum[r] += ps.u[a][0];
+      cnt[r] += 1;
+    }
+    Profile p;
+    p.time = t;
+    p.tau = 4.0 * std::sqrt(nu_ * t) / L_;
+    p.final = final;
+    for (int r = 0; r < rows; ++r) {
+      if (cnt[r] == 0) continue;
+      const double y = ysum[r] / cnt[r];
+      p.y.push_back(y);
+      p.u.push_back(usum[r] / cnt[r]);
+      p.exact.push_back(exact(y, t));
+    }
+    if (!profiles_.empty() && near_time(profiles_.back().time, t, s.last_dt())) return;
+    profiles_.push_back(std::move(p));
+  }
+
+  AnalysisResult finish(Solver<2>&, const std::filesystem::path& out) override {
+    AnalysisResult res;
+    std::vector<std::vector<double>> rows, err_rows;
+    ChartSpec chart_;
+    chart_.title = fmt::format("{} flow: u(y) at 4(nu t)^1/2 / L = 0.25 ... 2 and steady",
+                              couette_ ? "Couette" : "Poiseuille");
+    chart_.x_label = "u / u_max (steady)";
+    chart_.y_label = "y / L";
+    double worst = 0;
+    for (const auto& p : profiles_) {
+      double emax = 0;
+      Series sph, ex;
+      sph.style = Series::Style::Points;
+      sph.label = p.final ? "SPH, end" : fmt::format("SPH, {:.2g}", p.tau);
+      ex.label = p.final ? "exact, end" : fmt::format("exact, {:.2g}", p.tau);
+      for (std::size_t i = 0; i < p.y.size(); ++i) {
+        rows.push_back({p.tau, p.time, p.y[i], p.u[i], p.exact[i]});
+        emax = std::max(emax, std::abs(p.u[i] - p.exact[i]));
+        sph.x.push_back(p.u[i] / u_steady_max_);
+        sph.y.push_back((p.y[i] - y0_) / L_);
+      }
+      for (int i = 0; i <= 100; ++i) {
+        const double y = y0_ + L_ * i / 100.0;
+        ex.x.push_back(exact(y, p.time) / u_steady_max_);
+        ex.y.push_back(i / 100.0);
+      }
+      chart_.series.push_back(std::move(ex));
+      chart_.series.push_back(std::move(sph));
+      const double rel = emax / u_steady_max_;
+      worst = std::max(worst, rel);
+      err_rows.push_back({p.tau, p.time, emax, rel});
+      res.summary.push_back(fmt::format("  4(nu t)^1/2/L = {:6.3f} (t = {:.6g}): max |u_sph - u_exact| = {:.3e} = {:.3f} % of u_max",
+                                        p.tau, p.time, emax, 100 * rel));
+      res.figures[p.final ? "max_rel_error_final" : fmt::format("max_rel_error_tau_{:.2f}", p.tau)] = rel;
+    }
+    res.figures["max_rel_error"] = worst;
+    io::write_csv(out / "profile.csv", {"tau", "time", "y", "u_sph", "u_exact"}, rows);
+    io::write_csv(out / "profile_errors.csv", {"tau", "time", "max_abs_error", "max_error_over_umax"}, err_rows);
+    res.charts.emplace_back(out / "profiles.png", std::move(chart_));
+    res.summary.insert(res.summary.begin(),
+                       fmt::format("{} profiles against the analytic series (u_max = {:.6g}); written profile.csv, profile_errors.csv",
+                                   couette_ ? "Couette" : "Poiseuille", u_steady_max_));
+    return res;
+  }
+
+ private:
+  struct Profile {
+    double time = 0, tau = 0;
+    bool final = false;
+    std::vector<double> y, u, exact;
+  };
+  bool couette_;
+  Scene<2> sc_;
+  double y0_ = 0, L_ = 1, nu_ = 1, drive_ = 0, u_steady_max_ = 1;
+  std::vector<double> times_;
+  std::vector<Profile> profiles_;
+};
+
+// The 1-D damping test (paper section 5.1): density rms against time (Fig. 2) and the velocity
+// record of one particle (Fig. 3).
+class Damping1D final : public Analysis<1> {
+ public:
+  Damping1D(const io::Config& cfg, const Scene<1>& sc) {
+    track_ = cfg.get_int("analysis.track_id");
+    const auto& hole = cfg.get_array("particles.hole");
+    if (track_ < 0) {
+      // The particle nearest the hole's right edge feels the perturbation first.
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t a = 0; a < sc.particles.size(); ++a) {
+        const double d = std::abs(sc.particles.r[a][0] - hole[1]);
+        if (d < best) {
+          best = d;
+          track_ = sc.particles.id[a];
+        }
+      }
+    }
+    bool found = false;
+    for (std::size_t a = 0; a < sc.particles.size(); ++a)
+      if (sc.particles.id[a] == track_) {
+        index_ = a;
+        found = true;
+      }
+    if (!found) case_error(cfg, "analysis.track_id", fmt::format("no particle has id {}", track_));
+  }
+
+  void on_step(Solver<1>& s) override {
+    rows_.push_back({s.time(), s.diagnostics().density_rms, s.particles().u[index_][0],
+                     s.particles().r[index_][0]});
+  }
+  void on_output(Solver<1>& s) override {
+    if (rows_.empty()) on_step(s);  // the initial state
+  }
+
+  AnalysisResult finish(Solver<1>& s, const std::filesystem::path& out) override {
+    AnalysisResult res;
+    std::vector<std::vector<double>> rms, vel;
+    Series r{"density rms / rho0", {}, {}, Series::Style::Line};
+    Series v{fmt::format("velocity of particle {}", track_), {}, {}, Series::Style::Line};
+    for (const auto& row : rows_) {
+      rms.push_back({row[0], row[1]});
+      vel.push_back({row[0], row[2], row[3]});
+      r.x.push_back(row[0]);
+      r.y.push_back(row[1]);
+      v.x.push_back(row[0]);
+      v.y.push_back(row[2]);
+    }
+    io::write_csv(out / "density_rms.csv", {"time", "density_rms"}, rms);
+    io::write_csv(out / "particle_velocity.csv", {"time", "u", "x"}, vel);
+    const double nu = s.params().nu;
+    ChartSpec c1 = chart(fmt::format("Density rms (nu = {:g})", nu), "time", "density rms / rho0", {r});
+    ChartSpec c2 = chart(fmt::format("Velocity of particle {} (nu = {:g})", track_, nu), "time", "u", {v});
+    res.charts.emplace_back(out / "density_rms.png", std::move(c1));
+    res.charts.emplace_back(out / "particle_velocity.png", std::move(c2));
+    // Figures: rms at start and end; velocity amplitude in the first and the last quarter of the run.
+    const std::size_t n = rows_.size();
+    auto amplitude = [&](std::size_t b, std::size_t e) {
+      double a = 0;
+      for (std::size_t i = b; i < e; ++i) a = std::max(a, std::abs(rows_[i][2]));
+      return a;
+    };
+    if (n >= 8) {
+      res.figures["density_rms_initial"] = rows_.front()[1];
+      res.figures["density_rms_final"] = rows_.back()[1];
+      res.figures["velocity_amplitude_first_quarter"] = amplitude(0, n / 4);
+      res.figures["velocity_amplitude_last_quarter"] = amplitude(3 * n / 4, n);
+      res.summary.push_back(fmt::format(
+          "damping-1d: density rms {:.4g} -> {:.4g}; particle {} velocity amplitude {:.4g} (first "
+          "quarter) -> {:.4g} (last quarter); written density_rms.csv, particle_velocity.csv",
+          rows_.front()[1], rows_.back()[1], track_, amplitude(0, n / 4), amplitude(3 * n / 4, n)));
+    }
+    return res;
+  }
+
+ private:
+  std::int64_t track_ = -1;
+  std::size_t index_ = 0;
+  std::vector<std::array<double, 4>> rows_;
+};
+
+// The lid-driven cavity (section 5.4): centre-line profiles against Ghia, Ghia & Shin (1982).
+class CavityAnalysis final : public Analysis<2> {
+ public:
+  CavityAnalysis(const io::Config& cfg, const Scene<2>& sc) : sc_(sc) {
+    lid_ = sc.params.sides[1][1].velocity[0];
+    if (lid_ == 0) case_error(cfg, "boundary.y_hi.velocity", "the cavity analysis needs a moving lid (y_hi)");
+    const double L = sc.params.domain.extent()[0];
+    re_ = std::abs(lid_) * L / sc.params.nu;
+  }
+
+  void on_output(Solver<2>& s) override {
+    // Average the profiles over the outputs in the last 10 % of the run (a steady state).
+    if (s.time() < 0.9 * sc_.end_time) return;
+    auto [u, v] = profiles(s, samples());
+    if (u_avg_.empty()) {
+      u_avg_.assign(u.size(), 0.0);
+      v_avg_.assign(v.size(), 0.0);
+    }
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      u_avg_[i] += u[i];
+      v_avg_[i] += v[i];
+    }
+    ++n_avg_;
+  }
+
+  AnalysisResult finish(Solver<2>& s, const std::filesystem::path& out) override {
+    AnalysisResult res;
+    if (n_avg_ == 0) on_output(s);
+    if (n_avg_ == 0) {  // stopped early (steady criterion): use the final state
+      auto [u, v] = profiles(s, samples());
+      u_avg_ = u;
+      v_avg_ = v;
+      n_avg_ = 1;
+    }
+    const auto pts = samples();
+    std::vector<std::vector<double>> cu, cv;
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      cu.push_back({pts[i], u_avg_[i] / n_avg_});
+      cv.push_back({pts[i], v_avg_[i] / n_avg_});
+    }
+    io::write_csv(out / "centerline_u.csv", {"y", "u"}, cu);
+    io::write_csv(out / "centerline_v.csv", {"x", "v"}, cv);
+    res.summary.push_back(fmt::format("cavity Re = {:g}: written centerline_u.csv, centerline_v.csv ({} outputs averaged)", re_, n_avg_));
+
+    // Ghia's profiles at the 17 reference points.
+    const int col_re = std::abs(re_ - 100) < 1e-6 * 100 ? 100 : (std::abs(re_ - 1000) < 1e-6 * 1000 ? 1000 : 0);
+    Series us{"SPH", {}, {}, Series::Style::Line}, vs{"SPH", {}, {}, Series::Style::Line};
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      us.x.push_back(u_avg_[i] / n_avg_ / lid_);
+      us.y.push_back(pts[i]);
+      vs.x.push_back(pts[i]);
+      vs.y.push_back(v_avg_[i] / n_avg_ / lid_);
+    }
+    ChartSpec cu_chart = chart(fmt::format("Cavity Re = {:g}: u on x = 0.5", re_), "u / U", "y", {us});
+    ChartSpec cv_chart = chart(fmt::format("Cavity Re = {:g}: v on y = 0.5", re_), "x", "v / U", {vs});
+    if (col_re != 0) {
+      const auto ref_dir = reference_dir();
+      const auto gu = io::read_csv(ref_dir / "ghia1982_u_vertical_centreline.csv");
+      const auto gv = io::read_csv(ref_dir / "ghia1982_v_horizontal_centreline.csv");
+      const std::string col = fmt::format("Re{}", col_re);
+      std::vector<std::vector<double>> cmp;
+      Series gus{"Ghia et al. 1982", {}, {}, Series::Style::Points};
+      Series gvs{"Ghia et al. 1982", {}, {}, Series::Style::Points};
+      std::vector<Vec<2>> pu, pv;
+      for (const auto& r : gu.rows) pu.push_back(point(0.5, r[0]));
+      for (const auto& r : gv.rows) pv.push_back(point(r[0], 0.5));
+      const auto su = s.interpolate_velocity(pu);
+      const auto sv = s.interpolate_velocity(pv);
+      double su2 = 0, sumax = 0, sv2 = 0, svmax = 0;
+      const int cu_i = gu.column(col), cv_i = gv.column(col);
+      for (std::size_t i = 0; i < gu.rows.size(); ++i) {
+        const double ref = gu.rows[i][cu_i], sph = at_wall_or(pu[i], su[i][0], 0);
+        const double e = (sph - ref) / lid_;
+        su2 += e * e;
+        sumax = std::max(sumax, std::abs(e));
+        cmp.push_back({0, gu.rows[i][0], ref, sph});
+        gus.x.push_back(ref / lid_);
+        gus.y.push_back(gu.rows[i][0]);
+      }
+      for (std::size_t i = 0; i < gv.rows.size(); ++i) {
+        const double ref = gv.rows[i][cv_i], sph = at_wall_or(pv[i], sv[i][1], 1);
+        const double e = (sph - ref) / lid_;
+        sv2 += e * e;
+        svmax = std::max(svmax, std::abs(e));
+        cmp.push_back({1, gv.rows[i][0], ref, sph});
+        gvs.x.push_back(gv.rows[i][0]);
+        gvs.y.push_back(ref / lid_);
+      }
+      const double urms = std::sqrt(su2 / gu.rows.size()), vrms = std::sqrt(sv2 / gv.rows.size());
+      io::write_csv(out / "ghia_comparison.csv", {"component", "coordinate", "ghia", "sph"}, cmp);
+      io::write_csv(out / "ghia_errors.csv", {"re", "u_rms", "u_max", "v_rms", "v_max"}, {{re_, urms, sumax, vrms, svmax}});
+      res.figures["u_rms_error"] = urms;
+      res.figures["u_max_error"] = sumax;
+      res.figures["v_rms_error"] = vrms;
+      res.figures["v_max_error"] = svmax;
+      res.summary.push_back(fmt::format(
+          "  against Ghia et al. (17 points, units of the lid speed): u RMS {:.4f} max {:.4f};  v RMS {:.4f} max {:.4f}  (ghia_errors.csv)",
+          urms, sumax, vrms, svmax));
+      cu_chart.series.push_back(std::move(gus));
+      cv_chart.series.push_back(std::move(gvs));
+    }
+    res.charts.emplace_back(out / "centerline_u.png", std::move(cu_chart));
+    res.charts.emplace_back(out / "centerline_v.png", std::move(cv_chart));
+    return res;
+  }
+
+ private:
+  static Vec<2> point(double x, double y) { return Vec<2>(x, y); }
+  // At the walls themselves the exact boundary value is known; the interpolant gives it too
+  // (mirror identity) but Ghia's wall points are taken as the wall velocity for clarity.
+  double at_wall_or(const Vec<2>& x, double value, int comp) const {
+    const auto& d = sc_.params.domain;
+    for (int k = 0; k < 2; ++k)
+      for (int s = 0; s < 2; ++s)
+        if (std::abs(x[k] - (s ? d.hi[k] : d.lo[k])) < 1e-12) return sc_.params.sides[k][s].velocity[comp];
+    return value;
+  }
+  std::vector<double> samples() const {
+    std::vector<double> t;
+    for (int i = 0; i <= 128; ++i) t.push_back(i / 128.0);
+    return t;
+  }
+  std::pair<std::vector<double>, std::vector<double>> profiles(Solver<2>& s, const std::vector<double>& t) {
+    const auto& d = sc_.params.domain;
+    std::vector<Vec<2>> pu, pv;
+    for (double f : t) {
+      pu.push_back(point(0.5 * (d.lo[0] + d.hi[0]), d.lo[1] + f * (d.hi[1] - d.lo[1])));
+      pv.push_back(point(d.lo[0] + f * (d.hi[0] - d.lo[0]), 0.5 * (d.lo[1] + d.hi[1])));
+    }
+    const auto su = s.interpolate_velocity(pu), sv = s.interpolate_velocity(pv);
+    std::vector<double> u, v;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      u.push_back(at_wall_or(pu[i], su[i][0], 0));
+      v.push_back(at_wall_or(pv[i], sv[i][1], 1));
+    }
+    return {u, v};
+  }
+
+  Scene<2> sc_;
+  double lid_ = 1, re_ = 0;
+  std::vector<double> u_avg_, v_avg_;
+  int n_avg_ = 0;
+};
+
+template <int D>
+[[noreturn]] void needs_dimension(const io::Config& cfg, int want) {
+  case_error(cfg, "case.analysis", fmt::format("'{}' needs a {}-D case (case.dimension = {})",
+                                                cfg.get_string("case.analysis"), want, D));
+}
+
+}  // namespace
+
+template <int D>
+std::unique_ptr<Analysis<D>> make_analysis(const io::Config& cfg, const Scene<D>& scene) {
+  const std::string name = cfg.get_string("case.analysis");
+  if (name == "none") return std::make_unique<Analysis<D>>();
+  if (name == "damping-1d") {
+    if constexpr (D == 1) return std::make_unique<Damping1D>(cfg, scene);
+    else needs_dimension<D>(cfg, 1);
+  }
+  if constexpr (D == 2) {
+    if (name == "couette" || name == "poiseuille") {
+      if (scene.params.sides[0][0].kind != SideKind::Periodic)
+        case_error(cfg, "boundary.x_lo.kind", fmt::format("the {} analysis needs periodic x sides", name));
+      if (scene.params.nu <= 0) case_error(cfg, "fluid.viscosity", "must be > 0 for the analytic solution");
+      return std::make_unique<ChannelAnalysis>(name == "couette", scene);
+    }
+    if (name == "cavity") return std::make_unique<CavityAnalysis>(cfg, scene);
+  } else {
+    needs_dimension<D>(cfg, 2);
+  }
+  return std::make_unique<Analysis<D>>();
+}
+
+template std::unique_ptr<Analysis<1>> make_analysis<1>(const io::Config&, const Scene<1>&);
+template std::unique_ptr<Analysis<2>> make_analysis<2>(const io::Config&, const Scene<2>&);
+template std::unique_ptr<Analysis<3>> make_analysis<3>(const io::Config&, const Scene<3>&);
+
+}  // namespace sph::cases

@@ -1,0 +1,201 @@
+#include "schema.hpp"
+
+#include <string>
+
+namespace sph::cases {
+namespace {
+
+using io::KeySpec;
+using io::ValueType;
+
+KeySpec num(std::string path, std::optional<double> def, std::string unit, std::string desc,
+            std::optional<double> min = std::nullopt, bool min_excl = false,
+            std::optional<double> max = std::nullopt) {
+  KeySpec k;
+  k.path = std::move(path);
+  k.type = ValueType::Float;
+  if (def) k.default_value = *def;
+  k.min = min;
+  k.min_exclusive = min_excl;
+  k.max = max;
+  k.unit = std::move(unit);
+  k.description = std::move(desc);
+  return k;
+}
+
+KeySpec integer(std::string path, std::optional<std::int64_t> def, std::string desc,
+                std::optional<double> min = std::nullopt, std::optional<double> max = std::nullopt) {
+  KeySpec k;
+  k.path = std::move(path);
+  k.type = ValueType::Int;
+  if (def) k.default_value = *def;
+  k.min = min;
+  k.max = max;
+  k.description = std::move(desc);
+  return k;
+}
+
+KeySpec text(std::string path, std::optional<std::string> def, std::string desc,
+             std::vector<std::string> choices = {}) {
+  KeySpec k;
+  k.path = std::move(path);
+  k.type = ValueType::String;
+  if (def) k.default_value = *def;
+  k.choices = std::move(choices);
+  k.description = std::move(desc);
+  return k;
+}
+
+KeySpec flag(std::string path, bool def, std::string desc) {
+  KeySpec k;
+  k.path = std::move(path);
+  k.type = ValueType::Bool;
+  k.default_value = def;
+  k.description = std::move(desc);
+  return k;
+}
+
+KeySpec array(std::string path, std::optional<std::vector<double>> def, std::string unit,
+              std::string desc, int length = -1) {
+  KeySpec k;
+  k.path = std::move(path);
+  k.type = ValueType::FloatArray;
+  if (def) k.default_value = *def;
+  k.array_length = length;
+  k.unit = std::move(unit);
+  k.description = std::move(desc);
+  return k;
+}
+
+io::Schema make_schema() {
+  io::Schema s;
+  s.add(text("case.name", std::nullopt, "Scene name; the default output folder is output/<name>/."))
+      .add(integer("case.dimension", 2, "Number of space dimensions.", 1, 3))
+      .add(text("case.description", "", "Free text describing the scene."))
+      .add(text("case.analysis", "none",
+                "Scene-specific comparison written at the end of the run: none; couette and "
+                "poiseuille (profiles against the analytic series); damping-1d (density rms and one "
+                "particle's velocity record); cavity (centre-line profiles against Ghia et al.).",
+                {"none", "couette", "poiseuille", "damping-1d", "cavity"}));
+
+  s.add(array("domain.lo", std::nullopt, "m", "Lower corner of the rectangular domain (one value per dimension)."))
+      .add(array("domain.hi", std::nullopt, "m", "Upper corner of the rectangular domain (one value per dimension)."));
+
+  for (const char* side : kSideNames) {
+    const std::string base = std::string("boundary.") + side;
+    s.add(text(base + ".kind", "no-slip",
+               "Boundary kind of this side: no-slip wall, free-slip wall, periodic (the opposite "
+               "side must be periodic too), inlet or outlet (open sides, not yet implemented). "
+               "Sides beyond the case dimension are ignored.",
+               {"no-slip", "free-slip", "periodic", "inlet", "outlet"}))
+        .add(array(base + ".velocity", std::vector<double>{0.0, 0.0, 0.0}, "m/s",
+                   "Wall velocity U_w (mirror particles get 2 U_w - U); components beyond the case "
+                   "dimension must be zero."));
+  }
+
+  s.add(num("particles.spacing", 0.0, "m",
+            "Initial particle spacing dx; 0 derives it from particles.count.", 0.0))
+      .add(integer("particles.count", 0,
+                   "Number of particles for the random layout; 0 derives it from the spacing.", 0))
+      .add(text("particles.layout", "lattice",
+                "Initial positions: lattice (cell centres of a regular grid of spacing dx), random "
+                "(uniform pseudo-random, paper section 5.1) or jittered (lattice with a random "
+                "displacement of up to 0.2 dx per axis).",
+                {"lattice", "random", "jittered"}))
+      .add(integer("particles.seed", 1, "Seed of the pseudo-random generator (random layouts).", 0))
+      .add(num("particles.h_factor", 1.3, "",
+               "Smoothing length h as a multiple of the spacing (10-20 neighbours in 2-D need "
+               "about 1.2-1.5).", 0.5, false, 4.0))
+      .add(array("particles.hole", std::vector<double>{0.0, 0.0}, "m",
+                 "An interval [a, b] along x left without particles (the paper's emptied cell); "
+                 "a = b: none.", 2));
+
+  s.add(num("fluid.density", 1.0, "kg/m^3", "Reference density rho0.", 0.0, true))
+      .add(num("fluid.viscosity", std::nullopt, "m^2/s", "Kinematic viscosity nu (0: inviscid).", 0.0));
+
+  s.add(array("physics.body_force", std::vector<double>{0.0, 0.0, 0.0}, "m/s^2",
+              "Body force per unit mass g (gravity or a driving pressure gradient)."))
+      .add(num("physics.velocity_scale", 0.0, "m/s",
+               "Expected maximum speed (lid speed, centre-line velocity); used by the CFL limit "
+               "before the flow has developed, by the default sound speed and by the blow-up "
+               "check. 0: derived from the walls' speeds.", 0.0));
+
+  s.add(text("scheme.name", "wcsph",
+             "Time-stepping scheme: wcsph (weakly compressible, equation of state), projection "
+             "(divergence projection, eq. 3.4), projection-density (density correction of "
+             "positions, eq. 3.12, then the projection; the paper's proposal).",
+             {"wcsph", "projection", "projection-density"}))
+      .add(text("scheme.eos", "tait",
+                "Equation of state of wcsph: isothermal p = c^2 rho (the paper's 1-D test) or "
+                "Tait p = rho0 c^2 / gamma ((rho/rho0)^gamma - 1).",
+                {"isothermal", "tait"}))
+      .add(num("scheme.sound_speed", 0.0, "m/s",
+               "Sound speed c of wcsph; 0: 10 x physics.velocity_scale.", 0.0))
+      .add(num("scheme.tait_gamma", 7.0, "", "Exponent gamma of the Tait equation.", 1.0))
+      .add(num("scheme.eta2_factor", 0.01, "",
+               "eta^2 = eta2_factor h^2 in Morris' viscosity (eq. 2.10).", 0.0, true, 1.0))
+      .add(text("scheme.density", "summation",
+                "Density formula: summation rho_a = sum_b m_b W_ab (eq. 2.7) or number-density "
+                "rho_a = m_a sum_b W_ab (sharp density jumps between fluids).",
+                {"summation", "number-density"}))
+      .add(num("scheme.aux_spacing", 0.0, "m",
+               "Spacing of the auxiliary mesh of the pressure corrections; 0: the particle spacing.",
+               0.0))
+      .add(text("scheme.density_matrix", "pcg",
+                "How the variable-coefficient matrix of eq. (3.12) is solved: pcg (conjugate "
+                "gradients preconditioned by the constant-coefficient factor) or refactor "
+                "(numeric refactorisation each step, symbolic analysis reused).",
+                {"pcg", "refactor"}));
+
+  s.add(num("time.end", std::nullopt, "s", "Simulated end time.", 0.0, true))
+      .add(num("time.dt", 0.0, "s",
+               "Fixed time step; 0 chooses it every step from the stability limits.", 0.0))
+      .add(num("time.cfl", 0.25, "", "dt <= cfl h / |U|max.", 0.0, true, 10.0))
+      .add(num("time.viscous", 0.125, "", "dt <= viscous h^2 / nu.", 0.0, true, 10.0))
+      .add(num("time.body_force", 0.25, "", "dt <= body_force (h / |g|)^(1/2).", 0.0, true, 10.0))
+      .add(num("time.sound", 0.25, "", "dt <= sound h / c (wcsph).", 0.0, true, 10.0))
+      .add(integer("time.max_steps", 0, "Stop after this many steps; 0: no limit.", 0))
+      .add(num("time.steady_tolerance", 0.0, "1/s",
+               "Stop at steady state once |dKE/dt| / KE stays below this over an output "
+               "interval; 0: run to time.end.", 0.0));
+
+  s.add(text("output.dir", "", "Output folder; empty: output/<case.name>/ (sph run --out wins)."))
+      .add(num("output.interval", 0.0, "s",
+               "Simulated time between outputs (.vtu); 0: only the first and last states (plus "
+               "the analysis' own instants).", 0.0))
+      .add(integer("output.every", 0, "Steps between outputs; 0: by output.interval only.", 0))
+      .add(integer("output.diagnostics_every", 1, "Steps between rows of diagnostics.csv.", 1))
+      .add(flag("output.vtu", true, "Write particles_<step>.vtu files and particles.pvd."));
+
+  s.add(num("render.interval", 0.0, "s",
+            "Simulated time between PNG frames in frames/; 0: by render.every only.", 0.0))
+      .add(integer("render.every", 0, "Steps between frames; 0: by render.interval only.", 0))
+      .add(flag("render.final", true, "Render a frame of the final state (2-D scenes)."))
+      .add(text("render.color_by", "speed", "Particle colouring.", {"speed", "pressure", "density", "phase"}))
+      .add(flag("render.glyphs", true, "Velocity arrows on a regular grid."))
+      .add(flag("render.streamlines", true, "Streamlines of the interpolated velocity."))
+      .add(flag("render.stream_function", false, "Stream-function contours (cavity, paper Fig. 6)."))
+      .add(integer("render.width", 1024, "Frame width in pixels.", 64, 8192))
+      .add(integer("render.height", 1024, "Frame height in pixels.", 64, 8192))
+      .add(text("render.backend", "osmesa", "Off-screen OpenGL context.", {"osmesa", "egl"}));
+
+  s.add(num("stability.max_speed", 0.0, "m/s",
+            "A particle faster than this is a blow-up; 0: 10 x velocity scale (wcsph: at most c).",
+            0.0));
+
+  s.add(integer("analysis.track_id", -1,
+                "damping-1d: id of the particle whose velocity is recorded; -1: the particle "
+                "nearest the hole.",
+                -1))
+      .add(flag("analysis.charts", true, "Write the analysis' charts (PNG) at the end of the run."));
+  return s;
+}
+
+}  // namespace
+
+const io::Schema& case_schema() {
+  static const io::Schema schema = make_schema();
+  return schema;
+}
+
+}  // namespace sph::cases

@@ -1,0 +1,15 @@
+// The case-file format: every key a case file may hold (the one place it is defined; the format
+// documentation docs/case-format.md is generated from it by `sph docs`).
+#pragma once
+
+#include "io/config.hpp"
+
+namespace sph::cases {
+
+// The schema of case files.
+const io::Schema& case_schema();
+
+// Sides in the order of the keys boundary.x_lo, x_hi, y_lo, y_hi, z_lo, z_hi.
+inline constexpr const char* kSideNames[6] = {"x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi"};
+
+}  // namespace sph::cases

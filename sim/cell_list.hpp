@@ -1,0 +1,199 @@
+// Cell linked lists (paper section 4.2, after Hockney & Eastwood) on a mesh of cells at least 2h wide,
+// stored in the contiguous form: a counting sort by cell gives, per cell, the range of its particles
+// in `order` (cell c holds order[start[c]] .. order[start[c+1]-1]). The paper's fpc/spc arrays hold the
+// same lists as linked chains; the contiguous form walks memory in order and needs no pointer chasing.
+//
+// The symmetric pair loop visits each pair within the cut-off once: the particles of a cell with the
+// subsequent particles of the same cell, then with the particles of half of the neighbouring cells.
+#pragma once
+
+#include "types.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace sph {
+
+template <int D>
+class CellList {
+ public:
+  // Bins the points x into cells of size >= cell_size covering `bounds`. Points outside the bounds
+  // go to the nearest boundary cell (they are still found as neighbours; blow-up checks flag them).
+  void build(const std::vector<Vec<D>>& x, const Box<D>& bounds, double cell_size) {
+    bounds_ = bounds;
+    std::size_t ncell = 1;
+    for (int k = 0; k < D; ++k) {
+      const double ext = bounds.hi[k] - bounds.lo[k];
+      dims_[k] = std::max(1, static_cast<int>(std::floor(ext / cell_size)));
+      inv_size_[k] = dims_[k] / ext;
+      ncell *= static_cast<std::size_t>(dims_[k]);
+    }
+    const std::size_t n = x.size();
+    cell_of_.resize(n);
+    start_.assign(ncell + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::int32_t c = cell_index(x[i]);
+      cell_of_[i] = c;
+      ++start_[static_cast<std::size_t>(c) + 1];
+    }
+    for (std::size_t c = 0; c < ncell; ++c) start_[c + 1] += start_[c];
+    order_.resize(n);
+    fill_.assign(start_.begin(), start_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order_[fill_[cell_of_[i]]++] = static_cast<std::int32_t>(i);
+  }
+
+  std::int32_t cell_index(const Vec<D>& x) const {
+    std::int32_t c = 0, stride = 1;
+    for (int k = 0; k < D; ++k) {
+      int i = static_cast<int>(std::floor((x[k] - bounds_.lo[k]) * inv_size_[k]));
+      i = std::clamp(i, 0, dims_[k] - 1);
+      c += i * stride;
+      stride *= dims_[k];
+    }
+    return c;
+  }
+
+  std::size_t cells() const { return start_.size() - 1; }
+  const std::array<int, D>& dims() const { return dims_; }
+  const std::vector<std::int32_t>& order() const { return order_; }
+  const std::vector<std::int32_t>& start() const { return start_; }
+
+  // Calls f(a, b, rab, r) once for every pair a != b with |x_a - x_b| < cutoff, where at least one of
+  // the two is real (index < n_real); a is always a real particle, rab = x_a - x_b, r = |rab|.
+  template <class F>
+  void for_each_pair(const std::vector<Vec<D>>& x, std::size_t n_real, double cutoff,
+                     F&& f) const {
+    const double cut2 = cutoff * cutoff;
+    const auto stencil = half_stencil();
+    auto visit = [&](std::int32_t i, std::int32_t j) {
+      const bool ri = static_cast<std::size_t>(i) < n_real;
+      const bool rj = static_cast<std::size_t>(j) < n_real;
+      if (!ri && !rj) return;
+      if (!ri) std::swap(i, j);
+      const Vec<D> rab = x[i] - x[j];
+      const double r2 = rab.squaredNorm();
+      if (r2 >= cut2) return;
+      f(i, j, rab, std::sqrt(r2));
+    };
+    const std::size_t ncell = cells();
+    for (std::size_t c = 0; c < ncell; ++c) {
+      const std::int32_t b0 = start_[c], b1 = start_[c + 1];
+      if (b0 == b1) continue;
+      for (std::int32_t p = b0; p < b1; ++p)
+        for (std::int32_t q = p + 1; q < b1; ++q) visit(order_[p], order_[q]);
+      const auto ijk = unflatten(c);
+      for (const auto& off : stencil) {
+        std::int32_t nc = 0, stride = 1;
+        bool inside = true;
+        for (int k = 0; k < D; ++k) {
+          const int v = ijk[k] + off[k];
+          if (v < 0 || v >= dims_[k]) {
+            inside = false;
+            break;
+          }
+          nc += v * stride;
+          stride *= dims_[k];
+        }
+        if (!inside) continue;
+        const std::int32_t e0 = start_[nc], e1 = start_[nc + 1];
+        for (std::int32_t p = b0; p < b1; ++p)
+          for (std::int32_t q = e0; q < e1; ++q) visit(order_[p], order_[q]);
+      }
+    }
+  }
+
+  // Calls f(b, rxb, r) for every point b with |x - x_b| < cutoff (a gather at an arbitrary point,
+  // e.g. an auxiliary-mesh cell centre).
+  template <class F>
+  void for_each_near(const std::vector<Vec<D>>& xs, const Vec<D>& x, double cutoff, F&& f) const {
+    const double cut2 = cutoff * cutoff;
+    std::array<int, D> lo, hi;
+    for (int k = 0; k < D; ++k) {
+      lo[k] = std::clamp(static_cast<int>(std::floor((x[k] - cutoff - bounds_.lo[k]) * inv_size_[k])),
+                         0, dims_[k] - 1);
+      hi[k] = std::clamp(static_cast<int>(std::floor((x[k] + cutoff - bounds_.lo[k]) * inv_size_[k])),
+                         0, dims_[k] - 1);
+    }
+    std::array<int, D> ijk = lo;
+    while (true) {
+      std::int32_t c = 0, stride = 1;
+      for (int k = 0; k < D; ++k) {
+        c += ijk[k] * stride;
+        stride *= dims_[k];
+      }
+      for (std::int32_t p = start_[c]; p < start_[c + 1]; ++p) {
+        const std::int32_t b = order_[p];
+        const Vec<D> rxb = x - xs[b];
+        const double r2 = rxb.squaredNorm();
+        if (r2 < cut2) f(b, rxb, std::sqrt(r2));
+      }
+      int k = 0;
+      for (; k < D; ++k) {
+        if (++ijk[k] <= hi[k]) break;
+        ijk[k] = lo[k];
+      }
+      if (k == D) break;
+    }
+  }
+
+ private:
+  std::array<int, D> unflatten(std::size_t c) const {
+    std::array<int, D> ijk;
+    for (int k = 0; k < D; ++k) {
+      ijk[k] = static_cast<int>(c % static_cast<std::size_t>(dims_[k]));
+      c /= static_cast<std::size_t>(dims_[k]);
+    }
+    return ijk;
+  }
+
+  // Offsets in {-1,0,1}^D whose last non-zero component is positive: half of the neighbours, so
+  // that each pair of neighbouring cells is visited once.
+  static std::vector<std::array<int, D>> half_stencil() {
+    std::vector<std::array<int, D>> out;
+    int total = 1;
+    for (int k = 0; k < D; ++k) total *= 3;
+    for (int code = 0; code < total; ++code) {
+      std::array<int, D> off;
+      int rem = code;
+      for (int k = 0; k < D; ++k) {
+        off[k] = rem % 3 - 1;
+        rem /= 3;
+      }
+      int last = 0;
+      for (int k = D - 1; k >= 0; --k)
+        if (off[k] != 0) {
+          last = off[k];
+          break;
+        }
+      if (last > 0) out.push_back(off);
+    }
+    return out;
+  }
+
+  Box<D> bounds_;
+  std::array<int, D> dims_{};
+  std::array<double, D> inv_size_{};
+  std::vector<std::int32_t> cell_of_;
+  std::vector<std::int32_t> start_;
+  std::vector<std::int32_t> fill_;
+  std::vector<std::int32_t> order_;
+};
+
+// Reference for tests: every pair within the cut-off by brute force, same contract as for_each_pair.
+template <int D, class F>
+void for_each_pair_brute_force(const std::vector<Vec<D>>& x, std::size_t n_real, double cutoff,
+                               F&& f) {
+  const double cut2 = cutoff * cutoff;
+  for (std::size_t i = 0; i < n_real; ++i)
+    for (std::size_t j = i + 1; j < x.size(); ++j) {
+      const Vec<D> rab = x[i] - x[j];
+      const double r2 = rab.squaredNorm();
+      if (r2 < cut2)
+        f(static_cast<std::int32_t>(i), static_cast<std::int32_t>(j), rab, std::sqrt(r2));
+    }
+}
+
+}  // namespace sph

@@ -1,0 +1,144 @@
+// The incompressible schemes' two pressure corrections on the auxiliary mesh (paper sections 3, 4.1).
+// Included by solver.cpp only: the corrector works on the solver's private state.
+//
+// After the Euler predictor (U*, r~ = r^n + dt U*):
+//   density correction (3.12):  (1/rho0) div((rho^n/rho0) grad dP2) = (2/dt^2)(1 - rho~/rho0)
+//                               r^{n+1} = r~ - (dt^2/2)(1/rho0) grad dP2                  (3.7)
+//   divergence projection (3.4): div((1/rho0) grad dP1) = (1/dt) div U*
+//                               U^{n+1} = U* - (dt/rho0) grad dP1                          (3.3)
+// Both are solved in scaled form: phi = dt^2/(2 rho0) dP2 gives div(beta grad phi) = 1 - rho~/rho0
+// with beta = rho^n/rho0 and r^{n+1} = r~ - grad phi; psi = (dt/rho0) dP1 gives lap psi = div U*
+// and U^{n+1} = U* - grad psi. The right-hand sides are SPH sums at the cell centres (mirrors
+// included); the gradients go back to the particles by interpolation on the mesh. The projection is
+// non-incremental (Chorin): the momentum equation carries no pressure term and P = dP1 is the
+// physical pressure, written to the output.
+#pragma once
+
+#include "aux_mesh.hpp"
+#include "solver.hpp"
+
+#include <cmath>
+#include <numeric>
+
+namespace sph {
+
+template <int D>
+class IncompressibleCorrector {
+ public:
+  explicit IncompressibleCorrector(Solver<D>& s)
+      : s_(s), mesh_(s.params_.domain, mesh_spacing(s.params_), periodic_axes(s.params_)),
+        projection_(mesh_) {
+    projection_.set_constant_coefficient(1.0);
+    if (s.params_.scheme == Scheme::ProjectionDensity) {
+      density_ = std::make_unique<PoissonSolver<D>>(mesh_);
+      density_->set_constant_coefficient(1.0);
+    }
+    rho_n_.assign(mesh_.size(), s.params_.rho0);
+  }
+
+  const AuxMesh<D>& mesh() const { return mesh_; }
+
+  // Called after the predictor with ps_.u = U*, ps_.r = r~.
+  void apply(double dt) {
+    auto& ps = s_.ps_;
+    const std::size_t n = ps.size();
+    const double rho0 = s_.params_.rho0;
+    if (density_) {
+      s_.build_neighbourhood();  // at r~, with the predicted velocities
+      mesh_density(rho_tilde_);
+      rhs_.resize(mesh_.size());
+      beta_.resize(mesh_.size());
+      for (std::size_t c = 0; c < mesh_.size(); ++c) {
+        rhs_[c] = 1.0 - rho_tilde_[c] / rho0;  // eq. (3.12), scaled
+        beta_[c] = rho_n_[c] / rho0;
+      }
+      density_->set_coefficient(beta_, s_.params_.refactor_density_matrix
+                                           ? PoissonSolver<D>::VariableStrategy::Refactor
+                                           : PoissonSolver<D>::VariableStrategy::PreconditionedCG);
+      phi_.resize(mesh_.size());
+      density_->solve(rhs_, phi_);
+      for (std::size_t a = 0; a < n; ++a) ps.r[a] -= mesh_.gradient(phi_, ps.r[a]);  // eq. (3.7)
+      s_.wrap_periodic();
+      s_.neighbourhood_current_ = false;
+    }
+    s_.build_neighbourhood();  // at r^{n+1}, with U*
+    mesh_divergence(rhs_);
+    psi_.resize(mesh_.size());
+    projection_.solve(rhs_, psi_);  // eq. (3.4), scaled
+    const double to_pressure = rho0 / dt;
+    for (std::size_t a = 0; a < n; ++a) {
+      ps.u[a] -= mesh_.gradient(psi_, ps.r[a]);  // eq. (3.3)
+      ps.p[a] = to_pressure * mesh_.interpolate(psi_, ps.r[a]);
+    }
+    s_.refresh_ghost_velocities();
+  }
+
+  // Density at the cell centres from the current particle positions (the solver's neighbourhood
+  // must be current); keeps it as rho^n for the next density correction and returns its standard
+  // deviation over the cells divided by rho0 (the paper's Fig. 4).
+  double mesh_density_rms() {
+    mesh_density(rho_n_);
+    const double mean =
+        std::accumulate(rho_n_.begin(), rho_n_.end(), 0.0) / static_cast<double>(rho_n_.size());
+    double var = 0;
+    for (double r : rho_n_) var += (r - mean) * (r - mean);
+    return std::sqrt(var / static_cast<double>(rho_n_.size())) / s_.params_.rho0;
+  }
+
+ private:
+  static double mesh_spacing(const SolverParams<D>& p) {
+    return p.aux_spacing > 0 ? p.aux_spacing : p.h / 1.3;
+  }
+  static std::array<bool, D> periodic_axes(const SolverParams<D>& p) {
+    std::array<bool, D> per{};
+    for (int k = 0; k < D; ++k) per[k] = p.sides[k][0].kind == SideKind::Periodic;
+    return per;
+  }
+
+  // rho(x_c) = sum_b m_b W(x_c - r_b), eq. (3.5), over particles and ghosts.
+  void mesh_density(std::vector<double>& out) const {
+    out.assign(mesh_.size(), 0.0);
+    for (std::size_t c = 0; c < mesh_.size(); ++c) {
+      double sum = 0;
+      s_.cells_.for_each_near(s_.ext_r_, mesh_.centre(c), s_.kernel_.support(),
+                              [&](int b, const Vec<D>&, double r) {
+                                sum += s_.ext_m_[b] * s_.kernel_.value(r);
+                              });
+      out[c] = sum;
+    }
+  }
+
+  // SPH divergence at the cell centres: sum_b V_b (U_b - U_c) . grad W(x_c - r_b), with U_c the
+  // Shepard interpolant at the centre (the difference form makes it exact for a uniform field even
+  // where the kernel sum is incomplete).
+  void mesh_divergence(std::vector<double>& out) const {
+    out.assign(mesh_.size(), 0.0);
+    const auto& w = s_.kernel_;
+    for (std::size_t c = 0; c < mesh_.size(); ++c) {
+      const Vec<D> xc = mesh_.centre(c);
+      Vec<D> num = Vec<D>::Zero();
+      double den = 0;
+      s_.cells_.for_each_near(s_.ext_r_, xc, w.support(), [&](int b, const Vec<D>&, double r) {
+        const double vw = s_.ext_m_[b] / s_.ext_rho_[b] * w.value(r);
+        num += vw * s_.ext_u_[b];
+        den += vw;
+      });
+      if (den <= 0) continue;
+      const Vec<D> uc = num / den;
+      double div = 0;
+      s_.cells_.for_each_near(s_.ext_r_, xc, w.support(), [&](int b, const Vec<D>& rxb, double r) {
+        // grad_x W(x - r_b) = -grad_b W
+        div += s_.ext_m_[b] / s_.ext_rho_[b] * (s_.ext_u_[b] - uc).dot(w.gradient(rxb, r));
+      });
+      out[c] = div;
+    }
+  }
+
+  Solver<D>& s_;
+  AuxMesh<D> mesh_;
+  PoissonSolver<D> projection_;
+  std::unique_ptr<PoissonSolver<D>> density_;
+  std::vector<double> rho_n_, rho_tilde_, rhs_, beta_, phi_, psi_;
+};
+
+}  // namespace sph

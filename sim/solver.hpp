@@ -1,0 +1,159 @@
+// The particle solver: one first-order Euler step of the paper's algorithm (section 4.1) for the
+// weakly compressible scheme and the two incompressible ones.
+#pragma once
+
+#include "cell_list.hpp"
+#include "kernel.hpp"
+#include "mirror_particles.hpp"
+#include "particles.hpp"
+
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace sph {
+
+enum class Scheme {
+  Wcsph,              // equation of state, no Poisson solve
+  Projection,         // divergence projection, eq. (3.4), only
+  ProjectionDensity,  // density correction of positions (3.12), then the projection (3.4)
+};
+enum class Eos {
+  Isothermal,  // p = c^2 rho (the paper's 1-D test, p / rho = const)
+  Tait,        // p = (rho0 c^2 / gamma) ((rho / rho0)^gamma - 1)
+};
+
+const char* to_string(Scheme s);
+const char* to_string(Eos e);
+
+template <int D>
+struct SolverParams {
+  Box<D> domain;
+  Sides<D> sides;
+  double h = 0.0;         // smoothing length; kernel support 2h
+  double rho0 = 1.0;      // reference density
+  double nu = 0.0;        // kinematic viscosity (0: inviscid)
+  Vec<D> gravity = Vec<D>::Zero();  // body force per unit mass
+  Scheme scheme = Scheme::Wcsph;
+  Eos eos = Eos::Tait;
+  double sound_speed = 0.0;  // wcsph only
+  double tait_gamma = 7.0;
+  double eta2_factor = 0.01;     // eta^2 = eta2_factor h^2 in Morris' viscosity (2.10)
+  bool number_density = false;   // rho_a = m_a sum_b W_ab instead of eq. (2.7)
+
+  double dt = 0.0;               // fixed time step; 0 picks it from the stability limits each step
+  double velocity_scale = 0.0;   // expected |U|max (lid speed, ...), used by the CFL limit
+  double cfl_coefficient = 0.25;       // dt <= 0.25 h / |U|max
+  double viscous_coefficient = 0.125;  // dt <= 0.125 h^2 / nu
+  double force_coefficient = 0.25;     // dt <= 0.25 (h / |g|)^(1/2)
+  double sound_coefficient = 0.25;     // dt <= 0.25 h / c (wcsph)
+  double max_speed = 0.0;        // a speed above this is a blow-up (0: automatic)
+
+  double aux_spacing = 0.0;      // auxiliary mesh spacing (incompressible schemes)
+  bool refactor_density_matrix = false;  // (3.12): refactor per step instead of PCG with fixed factor
+};
+
+// The stability limits of the explicit step (DESIGN.md section 2); +inf where not applicable.
+struct TimeStepLimits {
+  double cfl = std::numeric_limits<double>::infinity();
+  double viscous = std::numeric_limits<double>::infinity();
+  double body_force = std::numeric_limits<double>::infinity();
+  double sound = std::numeric_limits<double>::infinity();
+  double min() const;
+  const char* binding() const;  // "cfl", "viscous", "body-force" or "sound-speed"
+};
+
+struct Diagnostics {
+  double kinetic_energy = 0.0;   // sum 1/2 m |U|^2
+  double density_rms = 0.0;      // std. deviation of the particle densities / rho0
+  double mesh_density_rms = 0.0; // std. deviation at the auxiliary-mesh cell centres / rho0 (Fig. 4)
+  double divergence_rms = 0.0;   // rms of the SPH velocity divergence at the particles
+  double max_speed = 0.0;
+};
+
+// Thrown by Solver::step when the solution blows up. The particle state is that of the failed step.
+class BlowUp : public std::runtime_error {
+ public:
+  BlowUp(const std::string& what, long step, double time, std::string check,
+         std::vector<std::size_t> particles)
+      : std::runtime_error(what), step(step), time(time), check(std::move(check)),
+        particles(std::move(particles)) {}
+  long step;
+  double time;
+  std::string check;                  // "non-finite", "escaped", "runaway-speed"
+  std::vector<std::size_t> particles; // offending particle indices
+};
+
+template <int D>
+class IncompressibleCorrector;  // the auxiliary-mesh corrections (incompressible.hpp)
+
+template <int D>
+class Solver {
+ public:
+  Solver(const SolverParams<D>& params, Particles<D> initial, double time = 0.0, long step = 0);
+  ~Solver();
+  Solver(const Solver&) = delete;
+  Solver& operator=(const Solver&) = delete;
+
+  // Advances one time step of next_dt(), or of the given dt (the run loop shortens the last step
+  // before an output instant). Throws BlowUp if a check fails.
+  void step() { step(next_dt()); }
+  void step(double dt);
+
+  const SolverParams<D>& params() const { return params_; }
+  const Particles<D>& particles() const { return ps_; }
+  ParticleView<D> view() const { return make_view(ps_, time_, step_, params_.domain); }
+  double time() const { return time_; }
+  long step_count() const { return step_; }
+  double last_dt() const { return last_dt_; }
+  const Diagnostics& diagnostics() const { return diag_; }
+  // The limits for the current state (|U|max from the particles or the velocity scale).
+  TimeStepLimits limits() const;
+  // The time step the next step() will take.
+  double next_dt() const;
+  const CubicSpline<D>& kernel() const { return kernel_; }
+
+  // Number of real-particle neighbours within the support, per particle (for `sph check`).
+  std::vector<int> neighbour_counts();
+
+  // SPH interpolant at arbitrary points with Shepard normalisation (eq. 2.2), mirrors included:
+  // velocity at `points` from the current state (for centre-line profiles). Points without any
+  // particle within the support get NaN.
+  std::vector<Vec<D>> interpolate_velocity(const std::vector<Vec<D>>& points);
+
+ private:
+  void build_neighbourhood();       // ghosts, extended arrays and cell list at the current ps_.r
+  void refresh_ghost_velocities();  // ghost u from the real u
+  void compute_density();
+  void compute_pressure();
+  void compute_accelerations();
+  void wrap_periodic();
+  void check_blow_up(double dt);
+  void compute_diagnostics();
+
+  SolverParams<D> params_;
+  CubicSpline<D> kernel_;
+  Particles<D> ps_;
+  double time_ = 0.0;
+  long step_ = 0;
+  double last_dt_ = 0.0;
+  Diagnostics diag_;
+
+  // Real particles followed by ghosts, for the SPH sums.
+  GhostSet<D> ghosts_;
+  std::vector<Vec<D>> ext_r_, ext_u_;
+  std::vector<double> ext_m_, ext_rho_, ext_p_, ext_mu_;
+  Box<D> cell_bounds_;
+  CellList<D> cells_;
+  bool neighbourhood_current_ = false;
+
+  std::vector<Vec<D>> acc_;
+  std::vector<double> div_, sum_;
+
+  std::unique_ptr<IncompressibleCorrector<D>> corrector_;
+  friend class IncompressibleCorrector<D>;
+};
+
+}  // namespace sph
