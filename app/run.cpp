@@ -27,8 +27,14 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-void error(const std::string& msg) { fmt::print(stderr, "sph: error: {}\n", msg); }
-void warn(const std::string& msg) { fmt::print(stderr, "sph: warning: {}\n", msg); }
+void error(const std::string& msg) {
+  std::fflush(stdout);
+  fmt::print(stderr, "sph: error: {}\n", msg);
+}
+void warn(const std::string& msg) {
+  std::fflush(stdout);
+  fmt::print(stderr, "sph: warning: {}\n", msg);
+}
 
 io::Config load_case(const RunOptions& o) {
   if (!fs::exists(o.case_file))

@@ -96,6 +96,7 @@ Scene<D> build_scene(const io::Config& cfg) {
 
   std::mt19937_64 rng(static_cast<std::uint64_t>(cfg.get_int("particles.seed")));
   std::uniform_real_distribution<double> uni(0.0, 1.0);
+  const double jitter_amp = cfg.get_float("particles.jitter");
   std::vector<Vec<D>> pos;
   if (layout == "random") {
     const long n = count > 0 ? count : std::lround(volume / std::pow(dx, D));
@@ -121,7 +122,7 @@ Scene<D> build_scene(const io::Config& cfg) {
       for (int k = 0; k < D; ++k) {
         const long ik = rem % n[k];
         rem /= n[k];
-        double jitter = layout == "jittered" ? 0.2 * (2.0 * uni(rng) - 1.0) : 0.0;
+        const double jitter = layout == "jittered" ? jitter_amp * (2.0 * uni(rng) - 1.0) : 0.0;
         x[k] = p.domain.lo[k] + (static_cast<double>(ik) + 0.5 + jitter) * step[k];
       }
       if (!in_hole(x)) pos.push_back(x);

@@ -96,12 +96,15 @@ io::Schema make_schema() {
   s.add(num("particles.spacing", 0.0, "m",
             "Initial particle spacing dx; 0 derives it from particles.count.", 0.0))
       .add(integer("particles.count", 0,
-                   "Number of particles for the random layout; 0 derives it from the spacing.", 0))
+                   "Number of particles (random layout) or of lattice cells over the domain volume (the spacing is then (volume/count)^(1/D)); 0: from the spacing.", 0))
       .add(text("particles.layout", "lattice",
                 "Initial positions: lattice (cell centres of a regular grid of spacing dx), random "
-                "(uniform pseudo-random, paper section 5.1) or jittered (lattice with a random "
-                "displacement of up to 0.2 dx per axis).",
+                "(uniform pseudo-random) or jittered (one particle per lattice cell, displaced at "
+                "random by up to particles.jitter dx per axis).",
                 {"lattice", "random", "jittered"}))
+      .add(num("particles.jitter", 0.2, "",
+               "Largest random displacement of the jittered layout, as a fraction of dx.", 0.0,
+               false, 0.5))
       .add(integer("particles.seed", 1, "Seed of the pseudo-random generator (random layouts).", 0))
       .add(num("particles.h_factor", 1.3, "",
                "Smoothing length h as a multiple of the spacing (10-20 neighbours in 2-D need "
@@ -180,7 +183,7 @@ io::Schema make_schema() {
       .add(text("render.backend", "osmesa", "Off-screen OpenGL context.", {"osmesa", "egl"}));
 
   s.add(num("stability.max_speed", 0.0, "m/s",
-            "A particle faster than this is a blow-up; 0: 10 x velocity scale (wcsph: at most c).",
+            "A particle faster than this is a blow-up; 0: 10 x the velocity scale (wcsph: 10 x the larger of the velocity scale and c).",
             0.0));
 
   s.add(integer("analysis.track_id", -1,

@@ -1,7 +1,8 @@
 // Strict, schema-driven case files (TOML). Every key a case file may hold is registered in a Schema
-// with its type, default, range, unit and description; reading a file rejects anything else with one
-// clear message naming the file, the key and the reason. The same Schema writes the fully resolved
-// case (defaults filled in) and the documentation of the format, so the three cannot drift.
+// with its type, default, range, unit and description; reading a file rejects anything else with
+// one clear message naming the file, the key and the reason. The same Schema writes the fully
+// resolved case (defaults filled in) and the documentation of the format, so the three cannot
+// drift.
 #pragma once
 
 #include <cstdint>
@@ -15,8 +16,8 @@
 
 namespace sph::io {
 
-// Thrown for every problem with a case file or an override; what() is the whole user-facing message,
-// e.g. "cases/cavity.toml: key 'fluid.viscosity': must be > 0, got -1".
+// Thrown for every problem with a case file or an override; what() is the whole user-facing
+// message, e.g. "cases/cavity.toml: key 'fluid.viscosity': must be > 0, got -1".
 class CaseError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
@@ -26,28 +27,33 @@ enum class ValueType { Bool, Int, Float, String, FloatArray };
 
 using Value = std::variant<bool, std::int64_t, double, std::string, std::vector<double>>;
 
+// Every member has a default initializer, so designated initializers may leave any out without
+// tripping -Wmissing-field-initializers: {.path = "fluid.viscosity", .min = 0.0, ...}. Members must
+// be given in declaration order.
 struct KeySpec {
-  std::string path;         // dotted path, e.g. "fluid.viscosity" or "boundary.y_hi.kind"
+  std::string path{};  // dotted path, e.g. "fluid.viscosity", "boundary.y_hi.kind"
   ValueType type = ValueType::Float;
-  std::optional<Value> default_value;  // none: the key is required
-  std::optional<double> min;           // numeric range (Int, Float, every FloatArray element)
-  std::optional<double> max;
-  bool min_exclusive = false;          // true: value must be > min (not >=)
+  std::optional<Value> default_value{};  // none: the key is required
+  std::optional<double> min{};           // numeric range (Int, Float, every FloatArray element)
+  std::optional<double> max{};
+  bool min_exclusive = false;  // true: value must be > min (not >=)
   bool max_exclusive = false;
-  std::vector<std::string> choices;    // String: the allowed values (empty: any string)
+  std::vector<std::string> choices{};  // String: the allowed values (empty: any string)
   int array_length = -1;               // FloatArray: required length (-1: any length >= 1)
-  std::string unit;                    // e.g. "m^2/s", "" for dimensionless
-  std::string description;
+  std::string unit{};                  // e.g. "m^2/s", "" for dimensionless
+  std::string description{};
 };
 
 class Schema {
  public:
-  // Registers a key; returns *this so that definitions chain. Throws std::logic_error on a duplicate.
+  // Registers a key; returns *this so that definitions chain. Throws std::logic_error on a
+  // duplicate.
   Schema& add(KeySpec spec);
   const std::vector<KeySpec>& keys() const { return keys_; }
   const KeySpec* find(const std::string& path) const;
-  // Markdown documentation: one table per top-level section, every key with type, unit, default,
-  // range/choices and description.
+  // Markdown documentation: one table per top-level section ("## `[fluid]`", top-level keys
+  // first), every key with type, unit, default, range/choices and description. No title or
+  // introduction: the caller adds its own.
   std::string markdown() const;
 
  private:
@@ -57,9 +63,10 @@ class Schema {
 // A case file read and validated against a schema, with every default filled in.
 class Config {
  public:
-  // Reads `file`, applies `overrides` ("key=value", value in TOML syntax, e.g. "fluid.viscosity=0.01",
-  // "boundary.y_hi.kind=\"free-slip\"" or a bare word for strings: "scheme.name=wcsph"), validates
-  // everything and fills defaults. Throws CaseError with one clear message on the first problem.
+  // Reads `file`, applies `overrides` ("key=value", value in TOML syntax, e.g.
+  // "fluid.viscosity=0.01", "boundary.y_hi.kind=\"free-slip\"" or a bare word for strings:
+  // "scheme.name=wcsph"), validates everything and fills defaults. Throws CaseError with one clear
+  // message on the first problem.
   static Config load(const std::filesystem::path& file, const Schema& schema,
                      const std::vector<std::string>& overrides = {});
   // Same, from text in memory; `origin` names it in messages.

@@ -1,12 +1,16 @@
 // Output files: .vtu per output step, the .pvd series, CSV tables, atomic writes.
 #pragma once
 
-#include "sim/particles.hpp"
-
+#include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "sim/particles.hpp"
 
 namespace sph::io {
 
@@ -56,8 +60,9 @@ class PvdSeries {
   std::vector<std::pair<double, std::string>> entries_;
 };
 
-// A whole CSV table, written atomically. Numbers with full round-trip precision (%.17g) unless a
-// column is integral.
+// A whole CSV table, written atomically. Numbers in the shortest form that reads back to the same
+// double (round-trip precision, as %.17g but without its noise: 0.1, not 0.10000000000000001);
+// integral values print as integers (42, not 42.0 or 4.2e+01); nan and inf as "nan", "inf".
 void write_csv(const std::filesystem::path& file, const std::vector<std::string>& header,
                const std::vector<std::vector<double>>& rows);
 
@@ -70,20 +75,28 @@ struct CsvTable {
 CsvTable read_csv(const std::filesystem::path& file);
 
 // A CSV file that grows a line at a time during a run (diagnostics.csv). Each line is written
-// whole and flushed, so a killed run leaves only complete lines.
+// whole and flushed, so a killed run leaves only complete lines. The header is written at open
+// (the file is truncated), unless `append` is set and the file already starts with the same header
+// (continuing a restarted run); a different header is an IoError. Numbers as in write_csv.
 class CsvLog {
  public:
-  CsvLog(const std::filesystem::path& file, const std::vector<std::string>& header);
-  void row(const std::vector<double>& values);
-
- private:
-  std::filesystem::path file_;
-  std::FILE* fp_ = nullptr;
-
- public:
+  CsvLog(const std::filesystem::path& file, const std::vector<std::string>& header,
+         bool append = false);
   ~CsvLog();
   CsvLog(const CsvLog&) = delete;
   CsvLog& operator=(const CsvLog&) = delete;
+
+  // One line; values.size() must equal the header size (std::invalid_argument otherwise).
+  void row(const std::vector<double>& values);
+  const std::filesystem::path& file() const { return file_; }
+
+ private:
+  std::filesystem::path file_;
+  std::size_t columns_ = 0;
+  std::FILE* fp_ = nullptr;
 };
+
+// One CSV cell as write_csv and CsvLog print it.
+std::string format_csv_number(double v);
 
 }  // namespace sph::io

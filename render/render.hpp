@@ -1,13 +1,14 @@
 // In-situ off-screen rendering with VTK (no X server): particle frames and XY charts to PNG.
 #pragma once
 
-#include "sim/particles.hpp"
-
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "sim/particles.hpp"
 
 namespace sph::render {
 
@@ -25,11 +26,38 @@ struct FrameOptions {
   int height = 1024;
   std::string color_by = "speed";  // speed | pressure | density | phase
   bool particles = true;
-  bool glyphs = true;              // velocity arrows on a regular grid of interpolated velocity
-  bool streamlines = true;         // vtkStreamTracer on the velocity interpolated to a grid
-  bool stream_function = false;    // psi contours at non-equidistant levels (cavity, paper Fig. 6)
-  double smoothing_length = 0.0;   // h of the solver's kernel for grid interpolation (0: from spacing)
-  std::string title;               // e.g. scene name; time and step are appended
+  bool glyphs = true;            // velocity arrows on a regular grid of interpolated velocity
+  bool streamlines = true;       // vtkStreamTracer on the velocity interpolated to a grid
+  bool stream_function = false;  // psi contours at non-equidistant levels (cavity, paper Fig. 6)
+  double smoothing_length =
+      0.0;            // h of the solver's kernel for grid interpolation (0: from spacing)
+  std::string title;  // e.g. scene name; time and step are appended
+
+  // Additions (defaults keep the behaviour above).
+  std::string colormap;  // "" = default for color_by: viridis (speed), coolwarm
+                         // (pressure), plasma (density), two colours (phase);
+                         // also "gray", "jet"
+  std::optional<std::pair<double, double>> color_range;  // fixed scalar range (default: data)
+  double velocity_scale = 0.0;  // U for arrow lengths and psi levels (0: max particle speed);
+                                // psi levels are Ghia's values times U * (longest box side)
+  int glyph_count = 20;         // arrows along the longest side of the domain
+  int streamline_seeds = 8;     // seed grid along the longest side (both directions traced)
+  int grid_nodes = 0;           // interpolation grid nodes along the longest side
+                                // (0: one per mean particle spacing, clamped to 64..201)
+  bool axes = true;             // x/y axes with tick labels around the domain
+  double point_scale = 0.0;     // splat diameter in units of the mean particle spacing
+                                // (0: 0.95 when a spacing is >= 8 pixels, so particles read
+                                // as particles; else 1.5, so dense sets read as a field)
+};
+
+// Where the time of the last frame went (seconds), for benchmarks and the progress log.
+struct FrameTimings {
+  double interpolate = 0.0;  // particle -> grid (glyphs, streamlines, psi)
+  double stream_function = 0.0;
+  double pipeline = 0.0;  // building the VTK objects, tracing streamlines, contours
+  double render = 0.0;    // OpenGL draw and read-back
+  double write = 0.0;     // PNG encode + rename
+  double total = 0.0;
 };
 
 // Renders frames of a 2-D particle view. Creates its off-screen context once and reuses it.
@@ -42,6 +70,11 @@ class FrameRenderer {
   // Writes one PNG (atomically). Throws RenderError if the frame is blank or the context failed.
   void render(const ParticleView<2>& view, const std::filesystem::path& png);
 
+  const FrameOptions& options() const;
+  const FrameTimings& last_timings() const;
+  // Backend, OpenGL version and renderer string of the context (after the first frame).
+  std::string context_info() const;
+
  private:
   struct Impl;
   Impl* impl_;
@@ -51,6 +84,8 @@ struct Series {
   std::string label;
   std::vector<double> x, y;
   enum class Style { Line, Points, LinePoints } style = Style::Line;
+  int color_index = -1;  // addition: index into the chart palette (-1: the series' position),
+                         // e.g. to give a reference curve and its SPH points the same colour
 };
 
 struct ChartSpec {
@@ -59,6 +94,9 @@ struct ChartSpec {
   int width = 900, height = 700;
   bool log_y = false;
   std::optional<std::pair<double, double>> x_range, y_range;
+  // Additions.
+  std::string legend_position = "top-right";  // top-left | top-right | bottom-left | bottom-right
+  bool log_x = false;
 };
 
 // One XY chart (vtkChartXY in an off-screen vtkContextView) to PNG, atomically.

@@ -1,2 +1,654 @@
-// Placeholder: implemented by the auxiliary-mesh work.
+// The auxiliary mesh and its Poisson solvers (paper sections 3 and 4.1, eqs. 3.4 and 3.12).
+//
+// Discretisation. Cell-centred finite volumes on a uniform Cartesian mesh: for cell i,
+//   sum over faces f of  beta_f (phi_nb - phi_i) / dx_f^2  =  q_i,
+// i.e. the (2D+1)-point stencil, with beta_f the harmonic mean of the two cell values. A wall face
+// carries no flux (homogeneous Neumann), a periodic side connects the first and last cells of the
+// row. The operator A is symmetric negative semi-definite with the constants as its null space, so
+// the problem is solved as follows:
+//   1. remove the (volume-weighted; the cells are equal) mean of q: the compatibility condition
+//      "integral of q dV = 0" of section 3.2;
+//   2. pin the last cell (phi = 0 there) by deleting its row and column: the remaining matrix
+//      M = -A (m = n - 1 unknowns) is symmetric positive definite and is given to CHOLMOD. Because
+//      the columns of A sum to zero and q now sums to zero, the deleted equation holds as well;
+//   3. shift phi so that its mean is zero.
+//
+// Factor reuse. The unit-coefficient matrix M1 is analysed and factored once; a constant beta is
+// M = beta M1, so it only scales the back-substitution. A variable beta (eq. 3.12: rho^n / rho0)
+// either refactors numerically on the same symbolic analysis (a second factor, Refactor) or runs
+// conjugate gradients preconditioned with mean(beta) M1 (PreconditionedCG).
 #include "aux_mesh.hpp"
+
+#include <cholmod.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace sph {
+
+// ------------------------------------------------------------------------------------------------
+// AuxMesh
+
+template <int D>
+AuxMesh<D>::AuxMesh(const Box<D>& domain, double target_spacing,
+                    const std::array<bool, D>& periodic)
+    : domain_(domain), periodic_(periodic) {
+  if (!(target_spacing > 0.0)) throw std::invalid_argument("AuxMesh: spacing must be positive");
+  size_ = 1;
+  for (int a = 0; a < D; ++a) {
+    const double extent = domain.hi[a] - domain.lo[a];
+    if (!(extent > 0.0)) throw std::invalid_argument("AuxMesh: empty domain");
+    n_[a] = std::max(1, static_cast<int>(std::lround(extent / target_spacing)));
+    dx_[a] = extent / n_[a];
+    stride_[a] = size_;
+    size_ *= static_cast<std::size_t>(n_[a]);
+  }
+}
+
+template <int D>
+double AuxMesh<D>::cell_volume() const {
+  double v = 1.0;
+  for (int a = 0; a < D; ++a) v *= dx_[a];
+  return v;
+}
+
+template <int D>
+std::size_t AuxMesh<D>::index(const std::array<int, D>& ijk) const {
+  std::size_t id = 0;
+  for (int a = 0; a < D; ++a) id += static_cast<std::size_t>(ijk[a]) * stride_[a];
+  return id;
+}
+
+template <int D>
+std::array<int, D> AuxMesh<D>::ijk(std::size_t index) const {
+  std::array<int, D> r{};
+  for (int a = 0; a < D; ++a) {
+    r[a] = static_cast<int>(index % static_cast<std::size_t>(n_[a]));
+    index /= static_cast<std::size_t>(n_[a]);
+  }
+  return r;
+}
+
+template <int D>
+Vec<D> AuxMesh<D>::centre(std::size_t index) const {
+  const auto c = ijk(index);
+  Vec<D> x;
+  for (int a = 0; a < D; ++a) x[a] = domain_.lo[a] + (c[a] + 0.5) * dx_[a];
+  return x;
+}
+
+template <int D>
+void AuxMesh<D>::centre_bracket(int axis, double xa, int& i0, int& i1, double& t) const {
+  const int n = n_[axis];
+  double s = (xa - domain_.lo[axis]) / dx_[axis] - 0.5;  // in units of cells, 0 at first centre
+  if (periodic_[axis]) {
+    const double fl = std::floor(s);
+    t = s - fl;
+    long k = static_cast<long>(fl) % n;
+    if (k < 0) k += n;
+    i0 = static_cast<int>(k);
+    i1 = (i0 + 1 == n) ? 0 : i0 + 1;
+    return;
+  }
+  // Wall: mirror continuation (zero normal derivative) = constant beyond the outermost centres.
+  s = std::clamp(s, 0.0, static_cast<double>(n - 1));
+  i0 = std::min(static_cast<int>(s), std::max(n - 2, 0));
+  i1 = std::min(i0 + 1, n - 1);
+  t = s - i0;
+}
+
+template <int D>
+void AuxMesh<D>::face_bracket(int axis, double xa, int& k0, double& t) const {
+  const int n = n_[axis];
+  double s = (xa - domain_.lo[axis]) / dx_[axis];  // face k sits at s = k
+  if (periodic_[axis]) {
+    s -= n * std::floor(s / n);  // into [0, n]
+  } else {
+    s = std::clamp(s, 0.0, static_cast<double>(n));
+  }
+  k0 = std::clamp(static_cast<int>(s), 0, n - 1);
+  t = std::clamp(s - k0, 0.0, 1.0);
+}
+
+template <int D>
+double AuxMesh<D>::interpolate(std::span<const double> field, const Vec<D>& x) const {
+  std::array<std::array<std::size_t, 2>, D> off{};
+  std::array<double, D> t{};
+  for (int a = 0; a < D; ++a) {
+    int i0 = 0, i1 = 0;
+    centre_bracket(a, x[a], i0, i1, t[a]);
+    off[a] = {static_cast<std::size_t>(i0) * stride_[a], static_cast<std::size_t>(i1) * stride_[a]};
+  }
+  double sum = 0.0;
+  for (int corner = 0; corner < (1 << D); ++corner) {
+    double w = 1.0;
+    std::size_t id = 0;
+    for (int a = 0; a < D; ++a) {
+      const int bit = (corner >> a) & 1;
+      w *= bit ? t[a] : 1.0 - t[a];
+      id += off[a][bit];
+    }
+    sum += w * field[id];
+  }
+  return sum;
+}
+
+template <int D>
+Vec<D> AuxMesh<D>::gradient(std::span<const double> field, const Vec<D>& x) const {
+  // Centre brackets of every axis (used across the component's own axis).
+  std::array<std::array<std::size_t, 2>, D> off{};
+  std::array<double, D> tc{};
+  for (int a = 0; a < D; ++a) {
+    int i0 = 0, i1 = 0;
+    centre_bracket(a, x[a], i0, i1, tc[a]);
+    off[a] = {static_cast<std::size_t>(i0) * stride_[a], static_cast<std::size_t>(i1) * stride_[a]};
+  }
+  Vec<D> g = Vec<D>::Zero();
+  for (int a = 0; a < D; ++a) {
+    const int n = n_[a];
+    int k0 = 0;
+    double tf = 0.0;
+    face_bracket(a, x[a], k0, tf);
+    const double inv_dx = 1.0 / dx_[a];
+    const std::size_t st = stride_[a];
+    double sum = 0.0;
+    for (int corner = 0; corner < (1 << D); ++corner) {
+      double w = 1.0;
+      std::size_t base = 0;
+      int k = k0;
+      for (int b = 0; b < D; ++b) {
+        const int bit = (corner >> b) & 1;
+        if (b == a) {
+          w *= bit ? tf : 1.0 - tf;
+          k += bit;
+        } else {
+          w *= bit ? tc[b] : 1.0 - tc[b];
+          base += off[b][bit];
+        }
+      }
+      if (w == 0.0) continue;
+      double fg = 0.0;  // face gradient; zero on a wall face
+      if (periodic_[a]) {
+        const int kp = (k == n) ? 0 : k;
+        const int km = (k == 0) ? n - 1 : k - 1;
+        fg = (field[base + kp * st] - field[base + km * st]) * inv_dx;
+      } else if (k > 0 && k < n) {
+        fg = (field[base + k * st] - field[base + (k - 1) * st]) * inv_dx;
+      }
+      sum += w * fg;
+    }
+    g[a] = sum;
+  }
+  return g;
+}
+
+// ------------------------------------------------------------------------------------------------
+// PoissonSolver
+
+template <int D>
+struct PoissonSolver<D>::Impl {
+  enum class Mode { None, Constant, Refactor, Pcg };
+
+  AuxMesh<D> mesh;
+  std::size_t n = 0;  // cells
+  std::size_t m = 0;  // unknowns after pinning the last cell
+
+  // Interior and periodic faces: the two cells, the unit-coefficient weight 1 / dx^2 and the
+  // current weight beta_f / dx^2.
+  std::vector<std::int32_t> fa, fb;
+  std::vector<double> funit, fcoef;
+  // Positions in A->x of each face's contributions (-1 where the pinned cell is involved).
+  std::vector<std::int32_t> pos_aa, pos_bb, pos_ab;
+
+  cholmod_common c{};
+  bool started = false;
+  cholmod_sparse* A = nullptr;     // upper triangle of M (stype = 1)
+  cholmod_factor* Lsym = nullptr;  // symbolic analysis, done once
+  cholmod_factor* L1 = nullptr;    // factor of the unit-coefficient matrix M1
+  cholmod_factor* Lv = nullptr;    // factor of the variable-coefficient matrix (Refactor)
+  cholmod_dense* B = nullptr;      // right-hand side, reused
+  cholmod_dense* X = nullptr;      // solution, reused by cholmod_solve2
+  cholmod_dense* Y = nullptr;      // cholmod_solve2 workspaces
+  cholmod_dense* E = nullptr;
+
+  Mode mode = Mode::None;
+  double beta_const = 1.0;  // Constant: M = beta_const M1
+  double beta_mean = 1.0;   // Pcg: the preconditioner is beta_mean M1
+
+  double cg_tol = 1e-10;
+  int cg_max = 500;
+  std::vector<double> rhs, r, z, p, Ap, xs;  // full-length work vectors (pinned entry kept 0)
+
+  int n_symbolic = 0;
+  int n_numeric = 0;
+  int iterations = 0;
+  double residual = 0.0;
+
+  Impl(const AuxMesh<D>& mesh_in, Factorisation fact, Ordering ord) : mesh(mesh_in) {
+    n = mesh.size();
+    m = n - 1;
+    build_faces();
+    rhs.assign(n, 0.0);
+    r.assign(n, 0.0);
+    z.assign(n, 0.0);
+    p.assign(n, 0.0);
+    Ap.assign(n, 0.0);
+    xs.assign(n, 0.0);
+    if (m == 0) return;  // a single cell: phi = 0, no linear algebra
+    if (n > static_cast<std::size_t>(INT32_MAX / 8))
+      throw std::invalid_argument("PoissonSolver: mesh too large");
+
+    cholmod_start(&c);
+    started = true;
+    c.print = 0;  // CHOLMOD prints nothing; errors are checked through c.status
+    c.error_handler = nullptr;
+    switch (fact) {
+      case Factorisation::Auto:
+        c.supernodal = CHOLMOD_AUTO;
+        break;
+      case Factorisation::Simplicial:
+        c.supernodal = CHOLMOD_SIMPLICIAL;
+        break;
+      case Factorisation::Supernodal:
+        c.supernodal = CHOLMOD_SUPERNODAL;
+        break;
+    }
+    switch (ord) {
+      case Ordering::Auto:
+        break;  // CHOLMOD's default: AMD, and METIS too if AMD's fill is poor
+      case Ordering::Amd:
+        c.nmethods = 1;
+        c.method[0].ordering = CHOLMOD_AMD;
+        break;
+      case Ordering::Metis:
+        c.nmethods = 1;
+        c.method[0].ordering = CHOLMOD_METIS;
+        break;
+      case Ordering::NestedDissection:
+        c.nmethods = 1;
+        c.method[0].ordering = CHOLMOD_NESDIS;
+        break;
+    }
+    c.postorder = 1;
+    build_pattern();
+    B = cholmod_zeros(m, 1, CHOLMOD_REAL, &c);
+    check("cholmod_zeros");
+  }
+
+  ~Impl() {
+    if (!started) return;
+    cholmod_free_dense(&B, &c);
+    cholmod_free_dense(&X, &c);
+    cholmod_free_dense(&Y, &c);
+    cholmod_free_dense(&E, &c);
+    cholmod_free_factor(&Lv, &c);
+    cholmod_free_factor(&L1, &c);
+    cholmod_free_factor(&Lsym, &c);
+    cholmod_free_sparse(&A, &c);
+    cholmod_finish(&c);
+  }
+
+  void check(const char* what) const {
+    if (c.status < CHOLMOD_OK) {
+      throw std::runtime_error(std::string("PoissonSolver: ") + what + " failed, CHOLMOD status " +
+                               std::to_string(c.status));
+    }
+    if (c.status == CHOLMOD_NOT_POSDEF) {
+      throw std::runtime_error(std::string("PoissonSolver: ") + what +
+                               ": matrix not positive definite (non-positive coefficient?)");
+    }
+  }
+
+  void build_faces() {
+    for (std::size_t id = 0; id < n; ++id) {
+      const auto c3 = mesh.ijk(id);
+      for (int a = 0; a < D; ++a) {
+        const int na = mesh.cells(a);
+        std::size_t nb = 0;
+        if (c3[a] + 1 < na) {
+          nb = id + mesh.stride(a);
+        } else if (mesh.periodic(a) && na > 1) {
+          nb = id - static_cast<std::size_t>(na - 1) * mesh.stride(a);
+        } else {
+          continue;  // wall face: zero flux
+        }
+        const double h = mesh.spacing(a);
+        fa.push_back(static_cast<std::int32_t>(id));
+        fb.push_back(static_cast<std::int32_t>(nb));
+        funit.push_back(1.0 / (h * h));
+      }
+    }
+    fcoef = funit;
+  }
+
+  // The CSC pattern of the upper triangle of M (pinned cell n - 1 removed). Two faces joining the
+  // same pair of cells (a periodic axis of two cells) share one entry.
+  void build_pattern() {
+    const std::size_t nf = fa.size();
+    const std::int32_t pin = static_cast<std::int32_t>(m);
+    std::vector<std::vector<std::int32_t>> rows(m);
+    for (std::size_t j = 0; j < m; ++j) rows[j].push_back(static_cast<std::int32_t>(j));
+    for (std::size_t f = 0; f < nf; ++f) {
+      const std::int32_t lo = std::min(fa[f], fb[f]), hi = std::max(fa[f], fb[f]);
+      if (hi == pin) continue;
+      rows[hi].push_back(lo);
+    }
+    std::size_t nnz = 0;
+    for (auto& col : rows) {
+      std::sort(col.begin(), col.end());
+      col.erase(std::unique(col.begin(), col.end()), col.end());
+      nnz += col.size();
+    }
+    A = cholmod_allocate_sparse(m, m, nnz, /*sorted=*/1, /*packed=*/1, /*stype=*/1, CHOLMOD_REAL,
+                                &c);
+    check("cholmod_allocate_sparse");
+    auto* Ap_ = static_cast<std::int32_t*>(A->p);
+    auto* Ai_ = static_cast<std::int32_t*>(A->i);
+    std::size_t k = 0;
+    for (std::size_t j = 0; j < m; ++j) {
+      Ap_[j] = static_cast<std::int32_t>(k);
+      for (std::int32_t i : rows[j]) Ai_[k++] = i;
+    }
+    Ap_[m] = static_cast<std::int32_t>(k);
+    auto find = [&](std::int32_t i, std::int32_t j) {  // position of (i, j), i <= j
+      const std::int32_t* b = Ai_ + Ap_[j];
+      const std::int32_t* e = Ai_ + Ap_[j + 1];
+      return static_cast<std::int32_t>(std::lower_bound(b, e, i) - Ai_);
+    };
+    pos_aa.assign(nf, -1);
+    pos_bb.assign(nf, -1);
+    pos_ab.assign(nf, -1);
+    for (std::size_t f = 0; f < nf; ++f) {
+      const std::int32_t a = fa[f], b = fb[f];
+      if (a != pin) pos_aa[f] = find(a, a);
+      if (b != pin) pos_bb[f] = find(b, b);
+      if (a != pin && b != pin) pos_ab[f] = find(std::min(a, b), std::max(a, b));
+    }
+  }
+
+  // A->x from face weights w: M_ii = sum of w over the faces of i, M_ij = -w.
+  void fill(const std::vector<double>& w) {
+    auto* Ax = static_cast<double*>(A->x);
+    std::fill(Ax, Ax + A->nzmax, 0.0);
+    for (std::size_t f = 0; f < fa.size(); ++f) {
+      if (pos_aa[f] >= 0) Ax[pos_aa[f]] += w[f];
+      if (pos_bb[f] >= 0) Ax[pos_bb[f]] += w[f];
+      if (pos_ab[f] >= 0) Ax[pos_ab[f]] -= w[f];
+    }
+  }
+
+  void ensure_analysed() {
+    if (Lsym) return;
+    fill(funit);
+    Lsym = cholmod_analyze(A, &c);
+    check("cholmod_analyze");
+    ++n_symbolic;
+  }
+
+  void ensure_unit_factor() {
+    if (m == 0 || L1) return;
+    ensure_analysed();
+    L1 = cholmod_copy_factor(Lsym, &c);
+    check("cholmod_copy_factor");
+    fill(funit);
+    cholmod_factorize(A, L1, &c);
+    check("cholmod_factorize");
+    ++n_numeric;
+  }
+
+  void refactor_variable() {
+    if (m == 0) return;
+    ensure_analysed();
+    if (!Lv) {
+      Lv = cholmod_copy_factor(Lsym, &c);
+      check("cholmod_copy_factor");
+    }
+    fill(fcoef);
+    cholmod_factorize(A, Lv, &c);  // numeric only: Lv carries the symbolic analysis
+    check("cholmod_factorize");
+    ++n_numeric;
+  }
+
+  // X = L^{-T} L^{-1} B with the workspaces reused (no allocation after the first call).
+  void back_substitute(cholmod_factor* L) {
+    cholmod_solve2(CHOLMOD_A, L, B, nullptr, &X, nullptr, &Y, &E, &c);
+    check("cholmod_solve2");
+  }
+
+  // y = M x on full-length vectors whose pinned entry is zero; y's pinned entry is set to zero.
+  void apply(const std::vector<double>& w, const std::vector<double>& x, std::vector<double>& y) {
+    std::fill(y.begin(), y.end(), 0.0);
+    const std::size_t nf = fa.size();
+    for (std::size_t f = 0; f < nf; ++f) {
+      const std::int32_t a = fa[f], b = fb[f];
+      const double flux = w[f] * (x[a] - x[b]);
+      y[a] += flux;
+      y[b] -= flux;
+    }
+    y[m] = 0.0;
+  }
+
+  // z = (beta_mean M1)^{-1} r (pinned entry zero).
+  void precondition(const std::vector<double>& rr, std::vector<double>& zz) {
+    auto* bx = static_cast<double*>(B->x);
+    std::copy(rr.begin(), rr.begin() + static_cast<std::ptrdiff_t>(m), bx);
+    back_substitute(L1);
+    const auto* xx = static_cast<const double*>(X->x);
+    const double s = 1.0 / beta_mean;
+    for (std::size_t i = 0; i < m; ++i) zz[i] = s * xx[i];
+    zz[m] = 0.0;
+  }
+
+  static double dot(const std::vector<double>& u, const std::vector<double>& v) {
+    double s = 0.0;
+    for (std::size_t i = 0; i < u.size(); ++i) s += u[i] * v[i];
+    return s;
+  }
+
+  // Preconditioned conjugate gradients for M x = rhs (pinned system), x starting from zero.
+  void pcg() {
+    std::fill(xs.begin(), xs.end(), 0.0);
+    r = rhs;
+    r[m] = 0.0;
+    const double bnorm = std::sqrt(dot(r, r));
+    iterations = 0;
+    if (bnorm == 0.0) return;
+    precondition(r, z);
+    p = z;
+    double rz = dot(r, z);
+    for (int it = 1; it <= cg_max; ++it) {
+      apply(fcoef, p, Ap);
+      const double alpha = rz / dot(p, Ap);
+      for (std::size_t i = 0; i < n; ++i) {
+        xs[i] += alpha * p[i];
+        r[i] -= alpha * Ap[i];
+      }
+      iterations = it;
+      if (std::sqrt(dot(r, r)) <= cg_tol * bnorm) break;
+      precondition(r, z);
+      const double rz_new = dot(r, z);
+      const double beta = rz_new / rz;
+      rz = rz_new;
+      for (std::size_t i = 0; i < n; ++i) p[i] = z[i] + beta * p[i];
+    }
+  }
+
+  void solve(std::span<const double> q, std::span<double> phi) {
+    if (q.size() != n || phi.size() != n)
+      throw std::invalid_argument("PoissonSolver::solve: field size differs from the mesh");
+    if (mode == Mode::None) {
+      ensure_unit_factor();
+      mode = Mode::Constant;
+      beta_const = 1.0;
+    }
+    // Compatibility condition (section 3.2): integral of q dV = 0. Equal cells: plain mean.
+    double mean = 0.0;
+    for (double v : q) mean += v;
+    mean /= static_cast<double>(n);
+    double qnorm2 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      rhs[i] = -(q[i] - mean);  // M phi = -A phi = -q
+      qnorm2 += rhs[i] * rhs[i];
+    }
+    iterations = 0;
+    if (m == 0) {
+      phi[0] = 0.0;
+      residual = 0.0;
+      return;
+    }
+    if (mode == Mode::Pcg) {
+      pcg();
+      for (std::size_t i = 0; i < n; ++i) phi[i] = xs[i];
+    } else {
+      auto* bx = static_cast<double*>(B->x);
+      std::copy(rhs.begin(), rhs.begin() + static_cast<std::ptrdiff_t>(m), bx);
+      back_substitute(mode == Mode::Constant ? L1 : Lv);
+      const auto* xx = static_cast<const double*>(X->x);
+      const double s = (mode == Mode::Constant) ? 1.0 / beta_const : 1.0;
+      for (std::size_t i = 0; i < m; ++i) phi[i] = s * xx[i];
+      phi[m] = 0.0;
+    }
+    // Fix the constant: zero mean.
+    double pm = 0.0;
+    for (std::size_t i = 0; i < n; ++i) pm += phi[i];
+    pm /= static_cast<double>(n);
+    for (std::size_t i = 0; i < n; ++i) phi[i] -= pm;
+    // Relative residual of the full (unpinned) system.
+    const std::vector<double>& w = (mode == Mode::Constant) ? funit : fcoef;
+    const double s = (mode == Mode::Constant) ? beta_const : 1.0;
+    std::fill(Ap.begin(), Ap.end(), 0.0);
+    for (std::size_t f = 0; f < fa.size(); ++f) {
+      const double flux = w[f] * (phi[fa[f]] - phi[fb[f]]);
+      Ap[fa[f]] += flux;
+      Ap[fb[f]] -= flux;
+    }
+    double rn2 = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double d = s * Ap[i] - rhs[i];
+      rn2 += d * d;
+    }
+    residual = qnorm2 > 0.0 ? std::sqrt(rn2 / qnorm2) : std::sqrt(rn2);
+  }
+};
+
+// Defaults measured with bench/bench_poisson.cpp on 2-D meshes up to 240 x 240 with Debian's
+// reference BLAS: the simplicial factor beats CHOLMOD's automatic (supernodal) choice by about 2x
+// in both factorisation and back-substitution, and METIS gives ~12 % less fill than AMD (faster
+// back-substitution and refactorisation; its analysis costs more, but it is done once per run).
+// A 1-D (tridiagonal) matrix has no fill with AMD.
+template <int D>
+PoissonSolver<D>::PoissonSolver(const AuxMesh<D>& mesh)
+    : PoissonSolver(mesh, Factorisation::Simplicial, D == 1 ? Ordering::Amd : Ordering::Metis) {}
+
+template <int D>
+PoissonSolver<D>::PoissonSolver(const AuxMesh<D>& mesh, Factorisation factorisation,
+                                Ordering ordering)
+    : impl_(std::make_unique<Impl>(mesh, factorisation, ordering)) {}
+
+template <int D>
+PoissonSolver<D>::~PoissonSolver() = default;
+
+template <int D>
+void PoissonSolver<D>::set_constant_coefficient(double beta) {
+  if (!(beta > 0.0)) throw std::invalid_argument("PoissonSolver: coefficient must be positive");
+  Impl& s = *impl_;
+  s.ensure_unit_factor();  // the first call assembles, analyses and factors; later ones only scale
+  s.mode = Impl::Mode::Constant;
+  s.beta_const = beta;
+}
+
+template <int D>
+void PoissonSolver<D>::set_coefficient(std::span<const double> beta, VariableStrategy strategy) {
+  Impl& s = *impl_;
+  if (beta.size() != s.n)
+    throw std::invalid_argument("PoissonSolver::set_coefficient: size differs from the mesh");
+  double sum = 0.0;
+  for (double b : beta) {
+    if (!(b > 0.0)) throw std::invalid_argument("PoissonSolver: coefficient must be positive");
+    sum += b;
+  }
+  // Harmonic mean to the faces: the flux through a face between cells of conductances b_a, b_b.
+  for (std::size_t f = 0; f < s.fa.size(); ++f) {
+    const double ba = beta[s.fa[f]], bb = beta[s.fb[f]];
+    s.fcoef[f] = s.funit[f] * (2.0 * ba * bb / (ba + bb));
+  }
+  if (strategy == VariableStrategy::Refactor) {
+    s.refactor_variable();
+    s.mode = Impl::Mode::Refactor;
+  } else {
+    s.ensure_unit_factor();
+    s.beta_mean = sum / static_cast<double>(s.n);
+    s.mode = Impl::Mode::Pcg;
+  }
+}
+
+template <int D>
+void PoissonSolver<D>::solve(std::span<const double> q, std::span<double> phi) {
+  impl_->solve(q, phi);
+}
+
+template <int D>
+int PoissonSolver<D>::symbolic_analyses() const {
+  return impl_->n_symbolic;
+}
+
+template <int D>
+int PoissonSolver<D>::numeric_factorisations() const {
+  return impl_->n_numeric;
+}
+
+template <int D>
+int PoissonSolver<D>::last_iterations() const {
+  return impl_->iterations;
+}
+
+template <int D>
+double PoissonSolver<D>::last_residual() const {
+  return impl_->residual;
+}
+
+template <int D>
+double PoissonSolver<D>::factor_nonzeros() const {
+  const cholmod_factor* L = impl_->L1 ? impl_->L1 : impl_->Lv;
+  if (!L) return 0.0;
+  if (L->is_super) {
+    // Supernodal: the column counts of each supernode times its column count.
+    const auto* super = static_cast<const std::int32_t*>(L->super);
+    const auto* pi = static_cast<const std::int32_t*>(L->pi);
+    double nz = 0.0;
+    for (std::size_t s = 0; s < L->nsuper; ++s) {
+      const double ncols = super[s + 1] - super[s];
+      const double nrows = pi[s + 1] - pi[s];
+      nz += ncols * nrows - ncols * (ncols - 1) / 2;
+    }
+    return nz;
+  }
+  const auto* colcount = static_cast<const std::int32_t*>(L->ColCount);
+  double nz = 0.0;
+  for (std::size_t j = 0; j < L->n; ++j) nz += colcount[j];
+  return nz;
+}
+
+template <int D>
+bool PoissonSolver<D>::factor_is_supernodal() const {
+  const cholmod_factor* L = impl_->L1 ? impl_->L1 : impl_->Lv;
+  return L && L->is_super;
+}
+
+template <int D>
+void PoissonSolver<D>::set_cg_tolerance(double relative_tolerance, int max_iterations) {
+  impl_->cg_tol = relative_tolerance;
+  impl_->cg_max = max_iterations;
+}
+
+template class AuxMesh<1>;
+template class AuxMesh<2>;
+template class AuxMesh<3>;
+template class PoissonSolver<1>;
+template class PoissonSolver<2>;
+template class PoissonSolver<3>;
+
+}  // namespace sph

@@ -38,13 +38,26 @@ class AuxMesh {
   double interpolate(std::span<const double> field, const Vec<D>& x) const;
   // Gradient of a cell field at a point, second order in the interior, with the zero normal
   // derivative at walls and periodic continuation at periodic sides.
+  // It interpolates the face-normal differences (phi_{i+1} - phi_i) / dx of each axis linearly
+  // between the faces along that axis and multilinearly between cell centres across it; a wall face
+  // carries exactly zero. It is the gradient whose discrete divergence is the solver's Laplacian.
   Vec<D> gradient(std::span<const double> field, const Vec<D>& x) const;
 
+  // Index distance between neighbouring cells along an axis (1 for x).
+  std::size_t stride(int axis) const { return stride_[axis]; }
+
  private:
+  // Cell-centre bracket of coordinate xa on an axis: the two cell indices and the weight of the
+  // second (mirror continuation at walls, wrap at periodic sides).
+  void centre_bracket(int axis, double xa, int& i0, int& i1, double& t) const;
+  // Face bracket: faces k0 and k0 + 1 (face k at lo + k dx, 0 <= k <= n) and the weight of k0 + 1.
+  void face_bracket(int axis, double xa, int& k0, double& t) const;
+
   Box<D> domain_;
   std::array<int, D> n_{};
   std::array<double, D> dx_{};
   std::array<bool, D> periodic_{};
+  std::array<std::size_t, D> stride_{};
   std::size_t size_ = 0;
 };
 
@@ -60,7 +73,13 @@ class PoissonSolver {
     PreconditionedCG,  // keep the constant-coefficient factor and use it to precondition CG
   };
 
+  // How CHOLMOD factors. Auto = CHOLMOD's own choice. The one-argument constructor uses Simplicial
+  // with METIS (AMD in 1-D), measured fastest with bench/bench_poisson.cpp on 2-D meshes.
+  enum class Factorisation { Auto, Simplicial, Supernodal };
+  enum class Ordering { Auto, Amd, Metis, NestedDissection };
+
   explicit PoissonSolver(const AuxMesh<D>& mesh);
+  PoissonSolver(const AuxMesh<D>& mesh, Factorisation factorisation, Ordering ordering);
   ~PoissonSolver();
   PoissonSolver(const PoissonSolver&) = delete;
   PoissonSolver& operator=(const PoissonSolver&) = delete;
@@ -79,6 +98,11 @@ class PoissonSolver {
   int numeric_factorisations() const;
   int last_iterations() const;      // CG iterations of the last solve (0 for a direct solve)
   double last_residual() const;     // relative residual of the last solve
+  // Nonzeros of the Cholesky factor (0 before the first factorisation); is it supernodal?
+  double factor_nonzeros() const;
+  bool factor_is_supernodal() const;
+  // PCG stopping tolerance on the relative residual (default 1e-10) and iteration cap.
+  void set_cg_tolerance(double relative_tolerance, int max_iterations = 500);
 
  private:
   struct Impl;

@@ -233,9 +233,11 @@ void Solver<D>::check_blow_up(double dt) {
                         std::to_string(ps_.id[bad[0]]) + ")");
   double limit = params_.max_speed;
   if (limit <= 0) {
-    limit = params_.velocity_scale > 0 ? 10.0 * params_.velocity_scale
-                                       : std::numeric_limits<double>::infinity();
-    if (params_.scheme == Scheme::Wcsph) limit = std::min(limit, params_.sound_speed);
+    // Ten times the expected speed; for wcsph the expected speed is at least the sound speed (a
+    // gas expanding into a void legitimately exceeds c, an unstable step grows without bound).
+    double scale = params_.velocity_scale;
+    if (params_.scheme == Scheme::Wcsph) scale = std::max(scale, params_.sound_speed);
+    limit = scale > 0 ? 10.0 * scale : std::numeric_limits<double>::infinity();
   }
   double vmax = 0;
   for (std::size_t a = 0; a < n; ++a) {

@@ -75,7 +75,9 @@ void check_gradient() {
     const Vec<D> gba = w.gradient(-rab, r);
     // grad_a W_ab = - grad_b W_ba: antisymmetric, and points towards b (W decreases with r).
     EXPECT_LT((gab + gba).norm(), 1e-14);
-    if (r < 2 * h) EXPECT_LE(gab.dot(rab), 0.0);
+    if (r < 2 * h) {
+      EXPECT_LE(gab.dot(rab), 0.0);
+    }
     // Against a central finite difference of the value.
     const double eps = 1e-6;
     for (int d = 0; d < D; ++d) {

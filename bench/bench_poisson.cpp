@@ -1,0 +1,143 @@
+// Poisson solvers of the auxiliary mesh (paper eqs. 3.4 and 3.12) on 2-D unit-square meshes with
+// walls (the cavity), n x n cells for n = 40, 80, 160, 240:
+//   BM_BackSubstitution   one solve with the constant-coefficient factor (eq. 3.4, every step);
+//   BM_RefactorSolve      numeric refactorisation for a new variable coefficient + one solve;
+//   BM_PcgSolve           one preconditioned-CG solve (constant factor as preconditioner);
+//   BM_Factorisation      the CHOLMOD variants: analyse + factor, and the back-substitution time.
+// The variable coefficient varies by +-5 %, as rho^n / rho0 of eq. 3.12 does.
+#include "sim/aux_mesh.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <random>
+#include <vector>
+
+namespace {
+
+using sph::AuxMesh;
+using sph::Box;
+using sph::PoissonSolver;
+using sph::Vec;
+using Strategy = PoissonSolver<2>::VariableStrategy;
+using Factorisation = PoissonSolver<2>::Factorisation;
+using Ordering = PoissonSolver<2>::Ordering;
+
+AuxMesh<2> square(int n) {
+  return AuxMesh<2>(Box<2>{Vec<2>::Zero(), Vec<2>::Ones()}, 1.0 / n, {false, false});
+}
+
+std::vector<double> random_field(std::size_t size, double lo, double hi, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(lo, hi);
+  std::vector<double> v(size);
+  for (double& x : v) x = u(rng);
+  return v;
+}
+
+void BM_BackSubstitution(benchmark::State& state) {
+  const auto mesh = square(static_cast<int>(state.range(0)));
+  PoissonSolver<2> solver(mesh);
+  solver.set_constant_coefficient(1.0);
+  const auto q = random_field(mesh.size(), -1.0, 1.0, 1);
+  std::vector<double> phi(mesh.size());
+  for (auto _ : state) {
+    solver.solve(q, phi);
+    benchmark::DoNotOptimize(phi.data());
+  }
+  state.counters["cells"] = static_cast<double>(mesh.size());
+  state.counters["nnzL"] = solver.factor_nonzeros();
+  state.counters["supernodal"] = solver.factor_is_supernodal() ? 1 : 0;
+}
+
+void BM_RefactorSolve(benchmark::State& state) {
+  const auto mesh = square(static_cast<int>(state.range(0)));
+  PoissonSolver<2> solver(mesh);
+  const std::vector<std::vector<double>> betas = {random_field(mesh.size(), 0.95, 1.05, 2),
+                                                  random_field(mesh.size(), 0.95, 1.05, 3)};
+  const auto q = random_field(mesh.size(), -1.0, 1.0, 1);
+  std::vector<double> phi(mesh.size());
+  solver.set_coefficient(betas[0], Strategy::Refactor);  // the symbolic analysis, outside the loop
+  std::size_t k = 0;
+  for (auto _ : state) {
+    solver.set_coefficient(betas[++k % 2], Strategy::Refactor);
+    solver.solve(q, phi);
+    benchmark::DoNotOptimize(phi.data());
+  }
+  state.counters["cells"] = static_cast<double>(mesh.size());
+}
+
+void BM_PcgSolve(benchmark::State& state) {
+  const auto mesh = square(static_cast<int>(state.range(0)));
+  PoissonSolver<2> solver(mesh);
+  solver.set_constant_coefficient(1.0);  // the constant factor, outside the loop
+  const std::vector<std::vector<double>> betas = {random_field(mesh.size(), 0.95, 1.05, 2),
+                                                  random_field(mesh.size(), 0.95, 1.05, 3)};
+  const auto q = random_field(mesh.size(), -1.0, 1.0, 1);
+  std::vector<double> phi(mesh.size());
+  std::size_t k = 0;
+  double iterations = 0;
+  for (auto _ : state) {
+    solver.set_coefficient(betas[++k % 2], Strategy::PreconditionedCG);
+    solver.solve(q, phi);
+    benchmark::DoNotOptimize(phi.data());
+    iterations += solver.last_iterations();
+  }
+  state.counters["cells"] = static_cast<double>(mesh.size());
+  state.counters["cg_iterations"] =
+      benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+  state.counters["residual"] = solver.last_residual();
+}
+
+// range(1): 0 auto, 1 simplicial, 2 supernodal; range(2): 0 auto, 1 AMD, 2 METIS, 3 NESDIS.
+// Times analyse + factor; reports the back-substitution time of that factor as a counter.
+void BM_Factorisation(benchmark::State& state) {
+  const auto mesh = square(static_cast<int>(state.range(0)));
+  const auto fact = static_cast<Factorisation>(state.range(1));
+  const auto ord = static_cast<Ordering>(state.range(2));
+  const auto q = random_field(mesh.size(), -1.0, 1.0, 1);
+  std::vector<double> phi(mesh.size());
+  double nnz = 0.0, super = 0.0;
+  for (auto _ : state) {
+    PoissonSolver<2> solver(mesh, fact, ord);
+    solver.set_constant_coefficient(1.0);
+    benchmark::DoNotOptimize(solver.numeric_factorisations());
+    state.PauseTiming();
+    nnz = solver.factor_nonzeros();
+    super = solver.factor_is_supernodal() ? 1 : 0;
+    state.ResumeTiming();
+  }
+  PoissonSolver<2> solver(mesh, fact, ord);
+  solver.set_constant_coefficient(1.0);
+  solver.solve(q, phi);
+  constexpr int kReps = 20;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int r = 0; r < kReps; ++r) solver.solve(q, phi);
+  const auto t1 = std::chrono::steady_clock::now();
+  state.counters["solve_ms"] = std::chrono::duration<double, std::milli>(t1 - t0).count() / kReps;
+  state.counters["nnzL"] = nnz;
+  state.counters["supernodal"] = super;
+}
+
+void Sizes(benchmark::internal::Benchmark* b) {
+  for (int n : {40, 80, 160, 240}) b->Arg(n);
+  b->Unit(benchmark::kMillisecond);
+}
+
+void Variants(benchmark::internal::Benchmark* b) {
+  for (int n : {80, 240}) {
+    for (int f : {0, 1, 2}) {
+      for (int o : {0, 1, 2, 3}) b->Args({n, f, o});
+    }
+  }
+  b->Unit(benchmark::kMillisecond);
+}
+
+BENCHMARK(BM_BackSubstitution)->Apply(Sizes);
+BENCHMARK(BM_RefactorSolve)->Apply(Sizes);
+BENCHMARK(BM_PcgSolve)->Apply(Sizes);
+BENCHMARK(BM_Factorisation)->Apply(Variants);
+
+}  // namespace
+
+BENCHMARK_MAIN();

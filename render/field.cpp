@@ -1,0 +1,167 @@
+#include "render/field.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace sph::render {
+
+Grid2 make_grid(const Box<2>& domain, int nodes) {
+  const Vec<2> e = domain.extent();
+  if (!(e.x() > 0.0) || !(e.y() > 0.0)) throw std::invalid_argument("make_grid: empty domain");
+  nodes = std::max(nodes, 3);
+  const double longest = std::max(e.x(), e.y());
+  const double spacing = longest / (nodes - 1);
+  Grid2 g;
+  g.origin = domain.lo;
+  g.nx = std::max(3, static_cast<int>(std::lround(e.x() / spacing)) + 1);
+  g.ny = std::max(3, static_cast<int>(std::lround(e.y() / spacing)) + 1);
+  g.dx = e.x() / (g.nx - 1);
+  g.dy = e.y() / (g.ny - 1);
+  return g;
+}
+
+double mean_spacing(const ParticleView<2>& view) {
+  const Vec<2> e = view.domain.extent();
+  const double area = std::abs(e.x() * e.y());
+  if (view.size() == 0 || !(area > 0.0)) return 1.0;
+  return std::sqrt(area / static_cast<double>(view.size()));
+}
+
+double smoothing_length(const ParticleView<2>& view, double given) {
+  return given > 0.0 ? given : 1.3 * mean_spacing(view);
+}
+
+ParticleInterpolator::ParticleInterpolator(const ParticleView<2>& view, double h)
+    : view_(view), kernel_(h) {
+  const std::size_t n = view.size();
+  volume_.assign(n, 1.0);
+  if (view.m.size() == n && view.rho.size() == n) {
+    for (std::size_t b = 0; b < n; ++b) {
+      if (view.m[b] > 0.0 && view.rho[b] > 0.0) volume_[b] = view.m[b] / view.rho[b];
+    }
+  }
+  // Cell list with cells of the kernel support over the bounding box of domain and particles.
+  Vec<2> lo = view.domain.lo, hi = view.domain.hi;
+  for (const auto& r : view.r) {
+    lo = lo.cwiseMin(r);
+    hi = hi.cwiseMax(r);
+  }
+  lo_ = lo;
+  cell_ = kernel_.support();
+  cx_ = std::max(1, static_cast<int>(std::floor((hi.x() - lo.x()) / cell_)) + 1);
+  cy_ = std::max(1, static_cast<int>(std::floor((hi.y() - lo.y()) / cell_)) + 1);
+  std::vector<int> cell_of(n);
+  start_.assign(static_cast<std::size_t>(cx_) * cy_ + 1, 0);
+  for (std::size_t b = 0; b < n; ++b) {
+    const int i = std::clamp(static_cast<int>((view.r[b].x() - lo.x()) / cell_), 0, cx_ - 1);
+    const int j = std::clamp(static_cast<int>((view.r[b].y() - lo.y()) / cell_), 0, cy_ - 1);
+    cell_of[b] = i + cx_ * j;
+    ++start_[cell_of[b] + 1];
+  }
+  for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+  order_.resize(n);
+  std::vector<int> fill(start_.begin(), start_.end() - 1);
+  for (std::size_t b = 0; b < n; ++b) order_[fill[cell_of[b]]++] = static_cast<int>(b);
+}
+
+Vec<2> ParticleInterpolator::velocity(const Vec<2>& x, double* weight) const {
+  const int ci = static_cast<int>(std::floor((x.x() - lo_.x()) / cell_));
+  const int cj = static_cast<int>(std::floor((x.y() - lo_.y()) / cell_));
+  const double support2 = kernel_.support() * kernel_.support();
+  Vec<2> sum = Vec<2>::Zero();
+  double wsum = 0.0;
+  for (int j = std::max(0, cj - 1); j <= std::min(cy_ - 1, cj + 1); ++j) {
+    for (int i = std::max(0, ci - 1); i <= std::min(cx_ - 1, ci + 1); ++i) {
+      const int c = i + cx_ * j;
+      for (int k = start_[c]; k < start_[c + 1]; ++k) {
+        const int b = order_[k];
+        const double r2 = (x - view_.r[b]).squaredNorm();
+        if (r2 >= support2) continue;
+        const double w = volume_[b] * kernel_.value(std::sqrt(r2));
+        sum += w * view_.u[b];
+        wsum += w;
+      }
+    }
+  }
+  if (weight != nullptr) *weight = wsum;
+  return wsum > 0.0 ? Vec<2>(sum / wsum) : Vec<2>::Zero();
+}
+
+std::vector<Vec<2>> ParticleInterpolator::velocity(const Grid2& grid) const {
+  std::vector<Vec<2>> out(grid.size());
+  for (int j = 0; j < grid.ny; ++j) {
+    for (int i = 0; i < grid.nx; ++i)
+      out[i + static_cast<std::size_t>(grid.nx) * j] = velocity(grid.node(i, j));
+  }
+  return out;
+}
+
+std::vector<double> StreamFunctionSolver::solve(const Grid2& g, const std::vector<Vec<2>>& vel) {
+  if (vel.size() != g.size() || g.nx < 3 || g.ny < 3) {
+    throw std::invalid_argument("StreamFunctionSolver: velocity does not match the grid");
+  }
+  const int mx = g.nx - 2, my = g.ny - 2;  // interior unknowns
+  auto unknown = [mx](int i, int j) { return (i - 1) + mx * (j - 1); };
+  const double ax = 1.0 / (g.dx * g.dx), ay = 1.0 / (g.dy * g.dy);
+  if (!factor_ || nx_ != g.nx || ny_ != g.ny || dx_ != g.dx || dy_ != g.dy) {
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(static_cast<std::size_t>(mx) * my * 5);
+    for (int j = 1; j <= my; ++j) {
+      for (int i = 1; i <= mx; ++i) {
+        const int row = unknown(i, j);
+        t.emplace_back(row, row, 2.0 * (ax + ay));  // -lap, symmetric positive definite
+        if (i > 1) t.emplace_back(row, unknown(i - 1, j), -ax);
+        if (i < mx) t.emplace_back(row, unknown(i + 1, j), -ax);
+        if (j > 1) t.emplace_back(row, unknown(i, j - 1), -ay);
+        if (j < my) t.emplace_back(row, unknown(i, j + 1), -ay);
+      }
+    }
+    Eigen::SparseMatrix<double> a(mx * my, mx * my);
+    a.setFromTriplets(t.begin(), t.end());
+    factor_ = std::make_unique<Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>>(a);
+    if (factor_->info() != Eigen::Success) {
+      factor_.reset();
+      throw std::runtime_error("StreamFunctionSolver: factorisation failed");
+    }
+    nx_ = g.nx, ny_ = g.ny, dx_ = g.dx, dy_ = g.dy;
+  }
+  auto at = [&](int i, int j) -> const Vec<2>& {
+    return vel[i + static_cast<std::size_t>(g.nx) * j];
+  };
+  Eigen::VectorXd omega(mx * my);
+  for (int j = 1; j <= my; ++j) {
+    for (int i = 1; i <= mx; ++i) {
+      const double dvdx = (at(i + 1, j).y() - at(i - 1, j).y()) / (2.0 * g.dx);
+      const double dudy = (at(i, j + 1).x() - at(i, j - 1).x()) / (2.0 * g.dy);
+      omega[unknown(i, j)] = dvdx - dudy;  // -lap psi = omega
+    }
+  }
+  const Eigen::VectorXd x = factor_->solve(omega);
+  std::vector<double> psi(g.size(), 0.0);
+  for (int j = 1; j <= my; ++j) {
+    for (int i = 1; i <= mx; ++i) psi[i + static_cast<std::size_t>(g.nx) * j] = x[unknown(i, j)];
+  }
+  return psi;
+}
+
+PsiLevels stream_function_levels(double psi_min, double psi_max, double scale) {
+  // Ghia et al. (1982), Table III: contour values for the primary and the secondary vortices.
+  static const double kMain[] = {1e-10, 1e-7, 1e-5, 1e-4, 0.01,  0.03,  0.05,
+                                 0.07,  0.09, 0.1,  0.11, 0.115, 0.1175};
+  static const double kSecondary[] = {1e-8,   1e-7, 1e-6, 1e-5,   5e-5, 1e-4,
+                                      2.5e-4, 5e-4, 1e-3, 1.5e-3, 3e-3};
+  PsiLevels out;
+  if (!(scale > 0.0) || !(psi_max > psi_min)) return out;
+  const double sign = std::abs(psi_min) >= std::abs(psi_max) ? -1.0 : 1.0;
+  auto inside = [&](double v) { return v > psi_min && v < psi_max; };
+  for (double v : kMain) {
+    if (inside(sign * v * scale)) out.main.push_back(sign * v * scale);
+  }
+  for (double v : kSecondary) {
+    if (inside(-sign * v * scale)) out.secondary.push_back(-sign * v * scale);
+  }
+  return out;
+}
+
+}  // namespace sph::render

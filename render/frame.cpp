@@ -1,0 +1,694 @@
+#include <vtkActor.h>
+#include <vtkActor2D.h>
+#include <vtkArrowSource.h>
+#include <vtkAxisActor2D.h>
+#include <vtkCamera.h>
+#include <vtkCellArray.h>
+#include <vtkContourFilter.h>
+#include <vtkCoordinate.h>
+#include <vtkDoubleArray.h>
+#include <vtkFloatArray.h>
+#include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkGlyph3D.h>
+#include <vtkImageData.h>
+#include <vtkIntArray.h>
+#include <vtkLookupTable.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPointGaussianMapper.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkPolyDataMapper2D.h>
+#include <vtkProperty.h>
+#include <vtkProperty2D.h>
+#include <vtkRenderer.h>
+#include <vtkScalarBarActor.h>
+#include <vtkSmartPointer.h>
+#include <vtkStreamTracer.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <set>
+
+#include "render/colormap.hpp"
+#include "render/context.hpp"
+#include "render/field.hpp"
+#include "render/image.hpp"
+#include "render/render.hpp"
+
+namespace sph::render {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Layout of the frame, as fractions of the window.
+constexpr double kTitleBand = 0.065;  // top band with the title
+constexpr double kBarBand = 0.16;     // right band with the scalar bar
+// Margins around the domain inside the scene viewport (room for the axis labels).
+constexpr double kMarginLeft = 0.10, kMarginRight = 0.025, kMarginBottom = 0.085,
+                 kMarginTop = 0.025;
+
+const double kWhite[3] = {1.0, 1.0, 1.0};
+
+std::string format_number(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+void style_text(vtkTextProperty* p, int size, bool bold = false) {
+  p->SetFontFamilyToArial();
+  p->SetFontSize(size);
+  p->SetColor(0.0, 0.0, 0.0);
+  p->SetBold(bold);
+  p->SetItalic(false);
+  p->SetShadow(false);
+}
+
+vtkSmartPointer<vtkActor> line_actor(vtkAlgorithmOutput* port, const detail::Rgb& colour,
+                                     double width) {
+  vtkNew<vtkPolyDataMapper> mapper;
+  mapper->SetInputConnection(port);
+  mapper->ScalarVisibilityOff();
+  auto actor = vtkSmartPointer<vtkActor>::New();
+  actor->SetMapper(mapper);
+  actor->GetProperty()->SetColor(colour[0], colour[1], colour[2]);
+  actor->GetProperty()->SetLineWidth(static_cast<float>(width));
+  actor->GetProperty()->LightingOff();
+  return actor;
+}
+
+}  // namespace
+
+struct FrameRenderer::Impl {
+  FrameOptions opt;
+  std::unique_ptr<detail::OffscreenContext> ctx;
+  vtkNew<vtkRenderer> scene, title_pane, bar_pane;
+  vtkNew<vtkTextActor> title;
+  vtkNew<vtkScalarBarActor> bar;
+  vtkNew<vtkTextActor> bar_title;
+  std::vector<vtkSmartPointer<vtkProp>> legend;  // phase swatches and labels
+  vtkNew<vtkLookupTable> lut;
+  StreamFunctionSolver psi_solver;
+  FrameTimings timings;
+  std::string info;
+
+  explicit Impl(const FrameOptions& o) : opt(o) {
+    if (opt.color_by != "speed" && opt.color_by != "pressure" && opt.color_by != "density" &&
+        opt.color_by != "phase") {
+      throw RenderError("sph::render: color_by must be speed, pressure, density or phase, not '" +
+                        opt.color_by + "'");
+    }
+    if (!opt.colormap.empty() && opt.color_by != "phase") detail::sample(opt.colormap, 0.0);
+    ctx = std::make_unique<detail::OffscreenContext>(opt.backend, opt.width, opt.height);
+    vtkGenericOpenGLRenderWindow* win = ctx->window();
+    scene->SetViewport(0.0, 0.0, 1.0 - kBarBand, 1.0 - kTitleBand);
+    title_pane->SetViewport(0.0, 1.0 - kTitleBand, 1.0, 1.0);
+    bar_pane->SetViewport(1.0 - kBarBand, 0.0, 1.0, 1.0 - kTitleBand);
+    for (vtkRenderer* r : {scene.Get(), title_pane.Get(), bar_pane.Get()}) {
+      r->SetBackground(kWhite[0], kWhite[1], kWhite[2]);
+      r->UseFXAAOff();
+      win->AddRenderer(r);
+    }
+    scene->GetActiveCamera()->ParallelProjectionOn();
+
+    const int h = opt.height;
+    style_text(title->GetTextProperty(), std::max(10, static_cast<int>(0.027 * h)), true);
+    title->GetTextProperty()->SetJustificationToCentered();
+    title->GetTextProperty()->SetVerticalJustificationToCentered();
+    title->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    title->SetPosition(0.5, 0.45);
+    title_pane->AddActor2D(title);
+
+    bar->SetLookupTable(lut);
+    bar->SetOrientationToVertical();
+    bar->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    bar->SetPosition(0.10, 0.10);
+    bar->SetPosition2(0.84, 0.76);  // width, height relative to the position
+    bar->SetBarRatio(0.22);
+    bar->SetNumberOfLabels(6);
+    bar->SetLabelFormat("%-#6.3g");
+    bar->UnconstrainedFontSizeOn();
+    bar->SetTextPositionToSucceedScalarBar();
+    bar->SetMaximumWidthInPixels(static_cast<int>(0.16 * opt.width));
+    bar->SetTitle("");
+    style_text(bar_title->GetTextProperty(), std::max(8, static_cast<int>(0.021 * h)), true);
+    bar_title->GetTextProperty()->SetJustificationToCentered();
+    bar_title->GetTextProperty()->SetVerticalJustificationToBottom();
+    bar_title->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+    bar_title->SetPosition(0.45, 0.905);
+    bar_pane->AddActor2D(bar_title);
+    style_text(bar->GetLabelTextProperty(), std::max(8, static_cast<int>(0.018 * h)));
+    style_text(bar->GetAnnotationTextProperty(), std::max(8, static_cast<int>(0.018 * h)));
+    bar->GetFrameProperty()->SetColor(0.0, 0.0, 0.0);
+    bar->DrawFrameOff();
+    bar_pane->AddActor2D(bar);
+  }
+
+  // Camera: the domain fills the scene viewport inside the margins, square pixels.
+  double place_camera(const Box<2>& domain) {
+    const double pw = (1.0 - kBarBand) * opt.width, ph = (1.0 - kTitleBand) * opt.height;
+    const double aw = pw * (1.0 - kMarginLeft - kMarginRight);
+    const double ah = ph * (1.0 - kMarginBottom - kMarginTop);
+    const Vec<2> e = domain.extent();
+    const double world_per_px = std::max(e.x() / aw, e.y() / ah);
+    const Vec<2> centre = 0.5 * (domain.lo + domain.hi);
+    const double cxp = pw * (kMarginLeft + 0.5 * (1.0 - kMarginLeft - kMarginRight));
+    const double cyp = ph * (kMarginBottom + 0.5 * (1.0 - kMarginBottom - kMarginTop));
+    const double fx = centre.x() - (cxp - 0.5 * pw) * world_per_px;
+    const double fy = centre.y() - (cyp - 0.5 * ph) * world_per_px;
+    const double l = std::max(e.x(), e.y());
+    vtkCamera* cam = scene->GetActiveCamera();
+    cam->SetFocalPoint(fx, fy, 0.0);
+    cam->SetPosition(fx, fy, 10.0 * l);
+    cam->SetViewUp(0.0, 1.0, 0.0);
+    cam->SetParallelScale(0.5 * ph * world_per_px);
+    cam->SetClippingRange(5.0 * l, 15.0 * l);
+    return world_per_px;
+  }
+
+  void add_axes(const Box<2>& domain, double world_per_px) {
+    const int fs = std::max(8, static_cast<int>(0.018 * opt.height));
+    auto make = [&](double x1, double y1, double x2, double y2, double r1, double r2,
+                    const char* name) {
+      vtkNew<vtkAxisActor2D> axis;
+      axis->GetPositionCoordinate()->SetCoordinateSystemToWorld();
+      axis->GetPositionCoordinate()->SetValue(x1, y1, 0.0);
+      axis->GetPosition2Coordinate()->SetCoordinateSystemToWorld();
+      axis->GetPosition2Coordinate()->SetValue(x2, y2, 0.0);
+      axis->SetRange(r1, r2);
+      axis->SetNumberOfLabels(6);
+      axis->AdjustLabelsOff();
+      axis->SetLabelFormat("%g");
+      axis->SetTitle(name);
+      axis->UseFontSizeFromPropertyOn();
+      axis->SetTickLength(std::max(4, static_cast<int>(0.008 * opt.height)));
+      axis->SetTickOffset(2);
+      axis->SetTitlePosition(0.5);
+      style_text(axis->GetLabelTextProperty(), fs);
+      style_text(axis->GetTitleTextProperty(), static_cast<int>(1.3 * fs), true);
+      axis->GetTitleTextProperty()->SetItalic(true);
+      axis->GetProperty()->SetColor(0.0, 0.0, 0.0);
+      axis->GetProperty()->SetLineWidth(1.0f);
+      scene->AddActor2D(axis);
+    };
+    (void)world_per_px;
+    make(domain.lo.x(), domain.lo.y(), domain.hi.x(), domain.lo.y(), domain.lo.x(), domain.hi.x(),
+         "x");
+    // Drawn top to bottom so that ticks and labels fall outside the domain, on the left.
+    make(domain.lo.x(), domain.hi.y(), domain.lo.x(), domain.lo.y(), domain.hi.y(), domain.lo.y(),
+         "y");
+  }
+
+  void add_outline(const Box<2>& d, double z) {
+    vtkNew<vtkPoints> pts;
+    pts->InsertNextPoint(d.lo.x(), d.lo.y(), z);
+    pts->InsertNextPoint(d.hi.x(), d.lo.y(), z);
+    pts->InsertNextPoint(d.hi.x(), d.hi.y(), z);
+    pts->InsertNextPoint(d.lo.x(), d.hi.y(), z);
+    vtkNew<vtkCellArray> lines;
+    const vtkIdType ids[5] = {0, 1, 2, 3, 0};
+    lines->InsertNextCell(5, ids);
+    vtkNew<vtkPolyData> poly;
+    poly->SetPoints(pts);
+    poly->SetLines(lines);
+    vtkNew<vtkPolyDataMapper> mapper;
+    mapper->SetInputData(poly);
+    vtkNew<vtkActor> actor;
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetColor(0.0, 0.0, 0.0);
+    actor->GetProperty()->SetLineWidth(1.5f);
+    actor->GetProperty()->LightingOff();
+    scene->AddActor(actor);
+  }
+
+  // Four background-coloured rectangles of width w around the domain, at height z.
+  void add_mask(const Box<2>& d, double w, double z) {
+    vtkNew<vtkPoints> pts;
+    vtkNew<vtkCellArray> quads;
+    auto rect = [&](double x0, double y0, double x1, double y1) {
+      const vtkIdType base = pts->GetNumberOfPoints();
+      pts->InsertNextPoint(x0, y0, z);
+      pts->InsertNextPoint(x1, y0, z);
+      pts->InsertNextPoint(x1, y1, z);
+      pts->InsertNextPoint(x0, y1, z);
+      const vtkIdType ids[4] = {base, base + 1, base + 2, base + 3};
+      quads->InsertNextCell(4, ids);
+    };
+    rect(d.lo.x() - w, d.lo.y() - w, d.hi.x() + w, d.lo.y());  // below
+    rect(d.lo.x() - w, d.hi.y(), d.hi.x() + w, d.hi.y() + w);  // above
+    rect(d.lo.x() - w, d.lo.y(), d.lo.x(), d.hi.y());          // left
+    rect(d.hi.x(), d.lo.y(), d.hi.x() + w, d.hi.y());          // right
+    vtkNew<vtkPolyData> poly;
+    poly->SetPoints(pts);
+    poly->SetPolys(quads);
+    vtkNew<vtkPolyDataMapper> mapper;
+    mapper->SetInputData(poly);
+    vtkNew<vtkActor> actor;
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetColor(kWhite[0], kWhite[1], kWhite[2]);
+    actor->GetProperty()->LightingOff();
+    scene->AddActor(actor);
+  }
+
+  // Particle splats coloured through the lookup table; sets up the scalar bar.
+  void add_particles(const ParticleView<2>& v, double spacing, double world_per_px) {
+    const std::size_t n = v.size();
+    vtkNew<vtkPoints> pts;
+    pts->SetDataTypeToDouble();
+    pts->SetNumberOfPoints(static_cast<vtkIdType>(n));
+    for (std::size_t b = 0; b < n; ++b) {
+      pts->SetPoint(static_cast<vtkIdType>(b), v.r[b].x(), v.r[b].y(), 0.0);
+    }
+    vtkNew<vtkPolyData> poly;
+    poly->SetPoints(pts);
+
+    const std::string& by = opt.color_by;
+    vtkSmartPointer<vtkDataArray> scalars;
+    double lo = 0.0, hi = 1.0;
+    if (by == "phase") {
+      auto a = vtkSmartPointer<vtkIntArray>::New();
+      a->SetNumberOfValues(static_cast<vtkIdType>(n));
+      int count = 2;
+      for (std::size_t b = 0; b < n; ++b) {
+        const int ph = v.phase.size() == n ? v.phase[b] : 0;
+        a->SetValue(static_cast<vtkIdType>(b), ph);
+        count = std::max(count, ph + 1);
+      }
+      scalars = a;
+      detail::fill_phases(lut, count, opt.colormap);
+      bar_title->SetInput("phase");
+      show_phase_legend(count);
+    } else {
+      auto a = vtkSmartPointer<vtkDoubleArray>::New();
+      a->SetNumberOfValues(static_cast<vtkIdType>(n));
+      lo = std::numeric_limits<double>::infinity();
+      hi = -lo;
+      for (std::size_t b = 0; b < n; ++b) {
+        double s = 0.0;
+        if (by == "speed") s = v.u[b].norm();
+        if (by == "pressure") s = v.p.size() == n ? v.p[b] : 0.0;
+        if (by == "density") s = v.rho.size() == n ? v.rho[b] : 0.0;
+        a->SetValue(static_cast<vtkIdType>(b), s);
+        if (std::isfinite(s)) lo = std::min(lo, s), hi = std::max(hi, s);
+      }
+      if (by == "speed") lo = 0.0;
+      if (!(lo <= hi)) lo = 0.0, hi = 1.0;
+      if (opt.color_range) lo = opt.color_range->first, hi = opt.color_range->second;
+      if (!(hi > lo)) {
+        const double pad = std::max(1e-12, 1e-6 * std::abs(lo));
+        lo -= pad, hi += pad;
+      }
+      scalars = a;
+      std::string map = opt.colormap;
+      if (map.empty()) map = by == "speed" ? "viridis" : by == "pressure" ? "coolwarm" : "plasma";
+      // Ends that are zero up to round-off are shown as 0 (not -1.7e-11).
+      if (std::abs(lo) < 1e-9 * (hi - lo)) lo = 0.0;
+      if (std::abs(hi) < 1e-9 * (hi - lo)) hi = 0.0;
+      detail::fill_continuous(lut, map, lo, hi);
+      bar_title->SetInput(by == "speed" ? "speed |u|" : by.c_str());
+      bar->SetVisibility(true);
+    }
+    scalars->SetName(by.c_str());
+    poly->GetPointData()->SetScalars(scalars);
+
+    vtkNew<vtkPointGaussianMapper> mapper;
+    mapper->SetInputData(poly);
+    mapper->SetLookupTable(lut);
+    mapper->SetScalarRange(lut->GetTableRange());
+    mapper->UseLookupTableScalarRangeOn();
+    mapper->ScalarVisibilityOn();
+    mapper->SetScalarModeToUsePointData();
+    mapper->EmissiveOff();
+    double scale = opt.point_scale;
+    if (!(scale > 0.0)) scale = spacing / world_per_px >= 8.0 ? 0.95 : 1.5;
+    mapper->SetScaleFactor(0.5 * scale * spacing);
+    mapper->SetSplatShaderCode(
+        "//VTK::Color::Impl\n"
+        "  if (dot(offsetVCVSOutput.xy, offsetVCVSOutput.xy) > 1.0) { discard; }\n");
+    mapper->SetTriangleScale(1.05f);
+    // Splats larger than the spacing would spill over the walls: mask a band outside the box.
+    if (scale > 1.0)
+      add_mask(v.domain, 0.5 * scale * spacing, 0.001 * v.domain.extent().maxCoeff());
+    vtkNew<vtkActor> actor;
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetAmbient(1.0);
+    actor->GetProperty()->SetDiffuse(0.0);
+    actor->GetProperty()->SetSpecular(0.0);
+    scene->AddActor(actor);
+  }
+
+  // Discrete legend for phases: a swatch and "phase k" per fluid, in the scalar-bar pane.
+  void show_phase_legend(int count) {
+    bar->SetVisibility(false);
+    const int fs = std::max(8, static_cast<int>(0.019 * opt.height));
+    for (int k = 0; k < count; ++k) {
+      double rgb[3];
+      lut->GetTableValue(k, rgb);
+      const double top = 0.86 - 0.075 * k;
+      vtkNew<vtkPoints> pts;
+      pts->InsertNextPoint(0.10, top - 0.045, 0.0);
+      pts->InsertNextPoint(0.32, top - 0.045, 0.0);
+      pts->InsertNextPoint(0.32, top, 0.0);
+      pts->InsertNextPoint(0.10, top, 0.0);
+      vtkNew<vtkCellArray> quad;
+      const vtkIdType ids[4] = {0, 1, 2, 3};
+      quad->InsertNextCell(4, ids);
+      vtkNew<vtkPolyData> poly;
+      poly->SetPoints(pts);
+      poly->SetPolys(quad);
+      vtkNew<vtkCoordinate> normalized;
+      normalized->SetCoordinateSystemToNormalizedViewport();
+      vtkNew<vtkPolyDataMapper2D> mapper;
+      mapper->SetInputData(poly);
+      mapper->SetTransformCoordinate(normalized);
+      auto swatch = vtkSmartPointer<vtkActor2D>::New();
+      swatch->SetMapper(mapper);
+      swatch->GetProperty()->SetColor(rgb);
+      auto label = vtkSmartPointer<vtkTextActor>::New();
+      label->SetInput(("phase " + std::to_string(k)).c_str());
+      style_text(label->GetTextProperty(), fs);
+      label->GetTextProperty()->SetVerticalJustificationToCentered();
+      label->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
+      label->SetPosition(0.38, top - 0.0225);
+      for (vtkProp* p : {static_cast<vtkProp*>(swatch), static_cast<vtkProp*>(label)}) {
+        bar_pane->AddViewProp(p);
+        legend.emplace_back(p);
+      }
+    }
+  }
+
+  static vtkSmartPointer<vtkImageData> image_of(const Grid2& g, double z) {
+    auto img = vtkSmartPointer<vtkImageData>::New();
+    img->SetDimensions(g.nx, g.ny, 1);
+    img->SetOrigin(g.origin.x(), g.origin.y(), z);
+    img->SetSpacing(g.dx, g.dy, 1.0);
+    return img;
+  }
+
+  void add_streamlines(const Grid2& g, const std::vector<Vec<2>>& vel, const Box<2>& d, double umax,
+                       double z) {
+    auto img = image_of(g, z);
+    vtkNew<vtkDoubleArray> a;
+    a->SetName("velocity");
+    a->SetNumberOfComponents(3);
+    a->SetNumberOfTuples(static_cast<vtkIdType>(g.size()));
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      a->SetTuple3(static_cast<vtkIdType>(k), vel[k].x(), vel[k].y(), 0.0);
+    }
+    img->GetPointData()->SetVectors(a);
+
+    const Vec<2> e = d.extent();
+    const double l = std::max(e.x(), e.y());
+    const double s = l / std::max(1, opt.streamline_seeds);
+    const int sx = std::max(1, static_cast<int>(std::lround(e.x() / s)));
+    const int sy = std::max(1, static_cast<int>(std::lround(e.y() / s)));
+    vtkNew<vtkPoints> seed_pts;
+    for (int j = 0; j < sy; ++j) {
+      for (int i = 0; i < sx; ++i) {
+        seed_pts->InsertNextPoint(d.lo.x() + (i + 0.5) * e.x() / sx,
+                                  d.lo.y() + (j + 0.5) * e.y() / sy, z);
+      }
+    }
+    vtkNew<vtkPolyData> seeds;
+    seeds->SetPoints(seed_pts);
+
+    vtkNew<vtkStreamTracer> tracer;
+    tracer->SetInputData(img);
+    tracer->SetSourceData(seeds);
+    tracer->SetInputArrayToProcess(0, 0, 0, vtkDataObject::FIELD_ASSOCIATION_POINTS, "velocity");
+    tracer->SetIntegratorTypeToRungeKutta4();
+    tracer->SetIntegrationDirectionToBoth();
+    // Steps in length units (1/250 of the box) so that the cost does not grow with the grid.
+    tracer->SetIntegrationStepUnit(vtkStreamTracer::LENGTH_UNIT);
+    tracer->SetInitialIntegrationStep(0.004 * l);
+    tracer->SetMaximumPropagation(e.x() + e.y());  // per direction: closes a loop along the walls
+    tracer->SetMaximumNumberOfSteps(4000);
+    tracer->SetTerminalSpeed(1e-4 * std::max(umax, 1e-300));
+    tracer->SetComputeVorticity(false);
+    tracer->Update();
+
+    // Seeds on one streamline give the same curve many times over: keep a traced line only if
+    // most of it runs through cells (of half the seed spacing) no kept line has visited yet.
+    vtkPolyData* traced = tracer->GetOutput();
+    const double cell = 0.5 * s;
+    const int ox = static_cast<int>(std::ceil(e.x() / cell)) + 1;
+    const int oy = static_cast<int>(std::ceil(e.y() / cell)) + 1;
+    std::vector<char> visited(static_cast<std::size_t>(ox) * oy, 0);
+    auto cell_of = [&](const double* x) {
+      const int i = std::clamp(static_cast<int>((x[0] - d.lo.x()) / cell), 0, ox - 1);
+      const int j = std::clamp(static_cast<int>((x[1] - d.lo.y()) / cell), 0, oy - 1);
+      return static_cast<std::size_t>(i) + static_cast<std::size_t>(ox) * j;
+    };
+    vtkNew<vtkCellArray> kept;
+    vtkCellArray* lines = traced->GetLines();
+    vtkIdType npts = 0;
+    const vtkIdType* ids = nullptr;
+    std::vector<std::size_t> cells;
+    for (lines->InitTraversal(); lines->GetNextCell(npts, ids);) {
+      if (npts < 2) continue;
+      cells.clear();
+      std::size_t fresh = 0;
+      for (vtkIdType k = 0; k < npts; ++k) {
+        const std::size_t c = cell_of(traced->GetPoint(ids[k]));
+        if (cells.empty() || cells.back() != c) {
+          cells.push_back(c);
+          fresh += visited[c] == 0;
+        }
+      }
+      if (fresh < 0.5 * static_cast<double>(cells.size())) continue;
+      for (std::size_t c : cells) visited[c] = 1;
+      kept->InsertNextCell(npts, ids);
+    }
+    vtkNew<vtkPolyData> streamlines;
+    streamlines->SetPoints(traced->GetPoints());
+    streamlines->SetLines(kept);
+    vtkNew<vtkPolyDataMapper> mapper;
+    mapper->SetInputData(streamlines);
+    mapper->ScalarVisibilityOff();
+    vtkNew<vtkActor> actor;
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetColor(0.12, 0.12, 0.12);
+    actor->GetProperty()->SetLineWidth(
+        static_cast<float>(std::max(1.0, 1.4 * opt.height / 1024.0)));
+    actor->GetProperty()->LightingOff();
+    scene->AddActor(actor);
+  }
+
+  void add_psi(const Grid2& g, const std::vector<double>& psi, double scale, double z) {
+    auto img = image_of(g, z);
+    vtkNew<vtkDoubleArray> a;
+    a->SetName("psi");
+    a->SetNumberOfValues(static_cast<vtkIdType>(g.size()));
+    double lo = 0.0, hi = 0.0;
+    for (std::size_t k = 0; k < g.size(); ++k) {
+      a->SetValue(static_cast<vtkIdType>(k), psi[k]);
+      lo = std::min(lo, psi[k]);
+      hi = std::max(hi, psi[k]);
+    }
+    img->GetPointData()->SetScalars(a);
+    const PsiLevels levels = stream_function_levels(lo, hi, scale);
+    const double width = std::max(1.0, 1.5 * opt.height / 1024.0);
+    auto draw = [&](const std::vector<double>& values, const detail::Rgb& colour) {
+      if (values.empty()) return;
+      vtkNew<vtkContourFilter> contour;
+      contour->SetInputData(img);
+      contour->SetNumberOfContours(static_cast<int>(values.size()));
+      for (std::size_t k = 0; k < values.size(); ++k) {
+        contour->SetValue(static_cast<int>(k), values[k]);
+      }
+      contour->ComputeScalarsOff();
+      contour->ComputeNormalsOff();
+      contour->Update();
+      scene->AddActor(line_actor(contour->GetOutputPort(), colour, width));
+    };
+    draw(levels.main, {0.0, 0.0, 0.0});
+    draw(levels.secondary, {0.85, 0.05, 0.05});
+  }
+
+  void add_glyphs(const ParticleInterpolator& interp, const Box<2>& d, double umax, double z) {
+    const Vec<2> e = d.extent();
+    const double l = std::max(e.x(), e.y());
+    const double s = l / std::max(1, opt.glyph_count);
+    const int gx = std::max(1, static_cast<int>(std::lround(e.x() / s)));
+    const int gy = std::max(1, static_cast<int>(std::lround(e.y() / s)));
+    vtkNew<vtkPoints> pts;
+    vtkNew<vtkDoubleArray> vec;
+    vec->SetName("velocity");
+    vec->SetNumberOfComponents(3);
+    double vmax = 0.0;
+    for (int j = 0; j < gy; ++j) {
+      for (int i = 0; i < gx; ++i) {
+        const Vec<2> x(d.lo.x() + (i + 0.5) * e.x() / gx, d.lo.y() + (j + 0.5) * e.y() / gy);
+        double w = 0.0;
+        const Vec<2> u = interp.velocity(x, &w);
+        if (!(w > 0.0)) continue;
+        pts->InsertNextPoint(x.x(), x.y(), z);
+        vec->InsertNextTuple3(u.x(), u.y(), 0.0);
+        vmax = std::max(vmax, u.norm());
+      }
+    }
+    const double scale_speed = opt.velocity_scale > 0.0 ? opt.velocity_scale : std::max(vmax, umax);
+    if (pts->GetNumberOfPoints() == 0 || !(scale_speed > 0.0)) return;
+    vtkNew<vtkPolyData> poly;
+    poly->SetPoints(pts);
+    poly->GetPointData()->SetVectors(vec);
+    vtkNew<vtkArrowSource> arrow;
+    arrow->SetArrowOriginToCenter();
+    arrow->SetTipResolution(12);
+    arrow->SetShaftResolution(8);
+    arrow->SetTipLength(0.32);
+    arrow->SetTipRadius(0.13);
+    arrow->SetShaftRadius(0.04);
+    vtkNew<vtkGlyph3D> glyph;
+    glyph->SetInputData(poly);
+    glyph->SetSourceConnection(arrow->GetOutputPort());
+    glyph->SetVectorModeToUseVector();
+    glyph->SetScaleModeToScaleByVector();
+    glyph->OrientOn();
+    glyph->SetScaleFactor(0.9 * s / scale_speed);
+    glyph->Update();
+    scene->AddActor(line_actor(glyph->GetOutputPort(), {0.0, 0.0, 0.0}, 1.0));
+  }
+
+  void render(const ParticleView<2>& v, const std::filesystem::path& png) {
+    const auto t0 = Clock::now();
+    timings = {};
+    const Box<2>& d = v.domain;
+    const Vec<2> e = d.extent();
+    if (!(e.x() > 0.0) || !(e.y() > 0.0) || !std::isfinite(e.x()) || !std::isfinite(e.y())) {
+      throw RenderError("sph::render: the view's domain is empty or not finite");
+    }
+    if (v.u.size() != v.size()) throw RenderError("sph::render: velocity array has the wrong size");
+    const double l = std::max(e.x(), e.y());
+    const double spacing = mean_spacing(v);
+    const double h = smoothing_length(v, opt.smoothing_length);
+    double umax = 0.0;
+    for (const auto& u : v.u) umax = std::max(umax, u.norm());
+
+    scene->RemoveAllViewProps();
+    for (auto& p : legend) bar_pane->RemoveViewProp(p);
+    legend.clear();
+    bar_title->SetInput("");
+    const double world_per_px = place_camera(d);
+    if (opt.particles && v.size() > 0) add_particles(v, spacing, world_per_px);
+    if (opt.axes) add_axes(d, world_per_px);
+    add_outline(d, 0.02 * l);
+    if (!opt.particles || v.size() == 0) bar->SetVisibility(false);
+
+    const bool need_grid = (opt.streamlines || opt.stream_function) && v.size() > 0;
+    if (need_grid || (opt.glyphs && v.size() > 0)) {
+      auto t1 = Clock::now();
+      const ParticleInterpolator interp(v, h);
+      std::vector<Vec<2>> vel;
+      Grid2 grid;
+      if (need_grid) {
+        const int nodes = opt.grid_nodes > 0
+                              ? opt.grid_nodes
+                              : std::clamp(static_cast<int>(std::lround(l / spacing)) + 1, 64, 201);
+        grid = make_grid(d, nodes);
+        vel = interp.velocity(grid);
+      }
+      timings.interpolate = seconds_since(t1);
+      const double uscale = opt.velocity_scale > 0.0 ? opt.velocity_scale : umax;
+      if (opt.stream_function && uscale > 0.0) {
+        t1 = Clock::now();
+        const std::vector<double> psi = psi_solver.solve(grid, vel);
+        timings.stream_function = seconds_since(t1);
+        add_psi(grid, psi, uscale * l, 0.004 * l);
+      }
+      t1 = Clock::now();
+      if (opt.streamlines && umax > 0.0) add_streamlines(grid, vel, d, umax, 0.006 * l);
+      if (opt.glyphs) add_glyphs(interp, d, umax, 0.01 * l);
+      timings.pipeline = seconds_since(t1);
+    }
+
+    std::string text = opt.title;
+    if (!text.empty()) text += "    ";
+    text += "t = " + format_number(v.time) + "    step " + std::to_string(v.step);
+    title->SetInput(text.c_str());
+
+    auto t2 = Clock::now();
+    ctx->make_current();
+    ctx->window()->Render();
+    const Image image = capture(ctx->window());
+    timings.render = seconds_since(t2);
+    if (info.empty()) info = ctx->describe();
+    check_not_blank(image, v.size() > 0 && opt.particles);
+
+    t2 = Clock::now();
+    write_png_atomic(image, png);
+    timings.write = seconds_since(t2);
+    timings.total = seconds_since(t0);
+  }
+
+  void check_not_blank(const Image& image, bool expect_scene) const {
+    const PixelStats all = pixel_stats(image);
+    if (all.all_black) {
+      throw RenderError("sph::render: the " + std::string(detail::to_string(opt.backend)) +
+                        " context produced an all-black frame (GL context not working)");
+    }
+    if (is_blank(all, 0.002)) {
+      throw RenderError("sph::render: the frame is blank (" + std::to_string(all.distinct) +
+                        " colours, " + format_number(100.0 * all.foreground) +
+                        " % non-background pixels)");
+    }
+    if (expect_scene) {
+      // The domain area alone (inside the margins of the scene viewport) must show particles.
+      Image crop;
+      const int x0 = static_cast<int>(opt.width * (1.0 - kBarBand) * (kMarginLeft + 0.02));
+      const int x1 = static_cast<int>(opt.width * (1.0 - kBarBand) * (1.0 - kMarginRight - 0.02));
+      const int y0 =
+          static_cast<int>(opt.height * (kTitleBand + (1.0 - kTitleBand) * (kMarginTop + 0.02)));
+      const int y1 =
+          static_cast<int>(opt.height * (1.0 - (1.0 - kTitleBand) * (kMarginBottom + 0.02)));
+      crop.width = std::max(1, x1 - x0);
+      crop.height = std::max(1, y1 - y0);
+      crop.rgb.reserve(static_cast<std::size_t>(crop.width) * crop.height * 3);
+      for (int y = y0; y < y0 + crop.height; ++y) {
+        for (int x = x0; x < x0 + crop.width; ++x) {
+          const auto p = image.at(x, y);
+          crop.rgb.insert(crop.rgb.end(), p.begin(), p.end());
+        }
+      }
+      const PixelStats inner = pixel_stats(crop);
+      // Any particle colour differs from the white background; a frame of particles covers far
+      // more than 0.5 % of the domain.
+      std::size_t white = 0;
+      for (std::size_t k = 0; k + 2 < crop.rgb.size(); k += 3) {
+        if (crop.rgb[k] == 255 && crop.rgb[k + 1] == 255 && crop.rgb[k + 2] == 255) ++white;
+      }
+      const double covered = 1.0 - static_cast<double>(white) / (crop.rgb.size() / 3.0);
+      if (covered < 0.005 || inner.distinct < 2) {
+        throw RenderError("sph::render: no particles visible in the frame (" +
+                          format_number(100.0 * covered) + " % of the domain drawn)");
+      }
+    }
+  }
+};
+
+FrameRenderer::FrameRenderer(const FrameOptions& options) : impl_(new Impl(options)) {}
+
+FrameRenderer::~FrameRenderer() { delete impl_; }
+
+void FrameRenderer::render(const ParticleView<2>& view, const std::filesystem::path& png) {
+  impl_->render(view, png);
+}
+
+const FrameOptions& FrameRenderer::options() const { return impl_->opt; }
+
+const FrameTimings& FrameRenderer::last_timings() const { return impl_->timings; }
+
+std::string FrameRenderer::context_info() const { return impl_->info; }
+
+}  // namespace sph::render

@@ -1,0 +1,302 @@
+// Rendering regression tests (OSMesa route): frames and charts against PNG baselines.
+#include <dlfcn.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <numbers>
+
+#include "fixtures.hpp"
+#include "render/field.hpp"
+#include "render/image.hpp"
+#include "render/render.hpp"
+#include "render_test_support.hpp"
+
+namespace sph::render {
+namespace {
+
+using namespace sph::render::testing;
+namespace fs = std::filesystem;
+
+constexpr int kSize = 512;  // test frames are 512 x 512
+
+ParticleView<2> view_of(const Particles<2>& ps, double time, long step) {
+  return make_view(ps, time, step, Box<2>{});
+}
+
+FrameOptions base_options(const std::string& color_by, const std::string& title) {
+  FrameOptions o;
+  o.width = kSize;
+  o.height = kSize;
+  o.color_by = color_by;
+  o.title = title;
+  return o;
+}
+
+fs::path render_to(const FrameOptions& o, const Particles<2>& ps, const std::string& name,
+                   double time = 0.125, long step = 250) {
+  const fs::path png = output_dir() / (name + ".png");
+  FrameRenderer renderer(o);
+  renderer.render(view_of(ps, time, step), png);
+  EXPECT_TRUE(fs::exists(png));
+  return png;
+}
+
+FrameOptions vortex_options() {
+  FrameOptions o = base_options("pressure", "vortex");
+  o.glyphs = true;
+  o.streamlines = true;
+  return o;
+}
+
+TEST(RenderEnvironment, NoDisplayAndShimsInThisExecutable) {
+  EXPECT_EQ(std::getenv("DISPLAY"), nullptr);
+  // This executable links only sph_render: the shims must have come with it.
+  Dl_info glew{}, self{};
+  ASSERT_NE(dladdr(dlsym(RTLD_DEFAULT, "glewInit"), &glew), 0);
+  ASSERT_NE(dladdr(reinterpret_cast<void*>(&view_of), &self), 0);
+  EXPECT_STREQ(glew.dli_fname, self.dli_fname) << "glewInit must resolve to the executable";
+  Dl_info gl{};
+  ASSERT_NE(dladdr(dlsym(RTLD_DEFAULT, "glGetString"), &gl), 0);
+  EXPECT_NE(std::string(gl.dli_fname).find("libOSMesa"), std::string::npos)
+      << "gl* symbols resolve to " << gl.dli_fname << ", not libOSMesa (link order)";
+}
+
+TEST(RenderFrame, ShearFlowBySpeed) {
+  FrameOptions o = base_options("speed", "shear flow");
+  const fs::path png = render_to(o, shear_flow(), "shear_speed");
+  check_baseline(png, "shear_speed");
+}
+
+TEST(RenderFrame, VortexByPressureWithGlyphsAndStreamlines) {
+  const fs::path png = render_to(vortex_options(), vortex(), "vortex_pressure");
+  check_baseline(png, "vortex_pressure");
+}
+
+TEST(RenderFrame, TwoPhasesByPhase) {
+  FrameOptions o = base_options("phase", "two phases");
+  o.streamlines = false;
+  const fs::path png = render_to(o, two_phases(), "two_phases");
+  check_baseline(png, "two_phases");
+}
+
+TEST(RenderFrame, CavityStreamFunctionByDensity) {
+  FrameOptions o = base_options("speed", "cavity-like");
+  o.stream_function = true;
+  o.streamlines = false;
+  o.glyphs = false;
+  o.velocity_scale = 1.0;
+  const fs::path png = render_to(o, cavity_like(), "cavity_psi");
+  check_baseline(png, "cavity_psi");
+}
+
+// The metric must catch real changes: another colour map, and a missing glyph layer.
+TEST(RenderCompare, DifferentColourMapFails) {
+  if (refreshing()) GTEST_SKIP() << "baselines are being refreshed";
+  FrameOptions o = vortex_options();
+  o.colormap = "jet";
+  const fs::path png = render_to(o, vortex(), "vortex_pressure_jet");
+  const Image image = read_png(png);
+  expect_not_blank(image, png.string());
+  const Difference d = compare(image, read_png(baseline_dir() / "vortex_pressure.png"));
+  EXPECT_FALSE(within(d)) << "a different colour map passed the comparison: " << describe(d);
+  std::cout << "colour map change: " << describe(d) << "\n";
+}
+
+TEST(RenderCompare, MissingGlyphLayerFails) {
+  if (refreshing()) GTEST_SKIP() << "baselines are being refreshed";
+  FrameOptions o = vortex_options();
+  o.glyphs = false;
+  const fs::path png = render_to(o, vortex(), "vortex_pressure_noglyphs");
+  const Image image = read_png(png);
+  expect_not_blank(image, png.string());
+  const Difference d = compare(image, read_png(baseline_dir() / "vortex_pressure.png"));
+  EXPECT_FALSE(within(d)) << "a missing glyph layer passed the comparison: " << describe(d);
+  std::cout << "missing glyphs: " << describe(d) << "\n";
+}
+
+TEST(RenderCompare, IdenticalImagesMatchAndTinyNoiseIsTolerated) {
+  Image a;
+  a.width = a.height = 100;
+  a.rgb.assign(100 * 100 * 3, 200);
+  Image b = a;
+  EXPECT_TRUE(within(compare(a, b)));
+  for (int k = 0; k < 20; ++k) b.rgb[3 * (k * 37)] = 0;  // 20 edge-like pixels: 0.2 %
+  EXPECT_TRUE(within(compare(a, b))) << describe(compare(a, b));
+  for (int k = 0; k < 100; ++k) b.rgb[3 * (k * 91)] = 0;  // 1 %
+  EXPECT_FALSE(within(compare(a, b)));
+  Image c = a;
+  c.width = 50;
+  EXPECT_FALSE(compare(a, c).same_size);
+}
+
+TEST(RenderFrame, DeterministicAndReusable) {
+  FrameRenderer renderer(base_options("density", "determinism"));
+  const Particles<2> ps = shear_flow(30);
+  const fs::path a = output_dir() / "det_a.png", b = output_dir() / "det_b.png";
+  renderer.render(view_of(ps, 1.0, 10), a);
+  renderer.render(view_of(ps, 1.0, 10), b);
+  const Difference d = compare(read_png(a), read_png(b));
+  EXPECT_EQ(d.max_channel, 0) << describe(d);
+  // Atomic write: nothing but the final files in the folder.
+  for (const auto& entry : fs::directory_iterator(output_dir())) {
+    EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << entry.path();
+  }
+  EXPECT_FALSE(renderer.context_info().empty());
+  EXPECT_GT(renderer.last_timings().total, 0.0);
+  std::cout << "context: " << renderer.context_info() << "\n";
+}
+
+TEST(RenderFrame, ColourByEveryKey) {
+  const Particles<2> ps = two_phases(30);
+  for (const char* key : {"speed", "pressure", "density", "phase"}) {
+    FrameOptions o = base_options(key, key);
+    o.width = o.height = 256;
+    const fs::path png = output_dir() / (std::string("key_") + key + ".png");
+    FrameRenderer(o).render(view_of(ps, 0.0, 0), png);
+    expect_not_blank(read_png(png), png.string());
+  }
+}
+
+TEST(RenderErrors, ClearErrorsNotBlackImages) {
+  FrameOptions bad = base_options("vorticity", "");
+  EXPECT_THROW(FrameRenderer{bad}, RenderError);
+  FrameOptions map = base_options("speed", "");
+  map.colormap = "rainbow-unicorn";
+  EXPECT_THROW(FrameRenderer{map}, RenderError);
+  // This executable is linked for OSMesa: EGL must refuse clearly instead of drawing black.
+  FrameOptions egl = base_options("speed", "");
+  egl.backend = Backend::EGL;
+  try {
+    FrameRenderer r(egl);
+    FAIL() << "EGL in an OSMesa-linked executable should throw";
+  } catch (const RenderError& e) {
+    EXPECT_NE(std::string(e.what()).find("sph_render_egl"), std::string::npos) << e.what();
+  }
+  // An empty domain cannot be framed.
+  FrameRenderer r(base_options("speed", ""));
+  const Particles<2> ps = shear_flow(10);
+  ParticleView<2> v = view_of(ps, 0, 0);
+  v.domain.hi = v.domain.lo;
+  EXPECT_THROW(r.render(v, output_dir() / "never.png"), RenderError);
+  EXPECT_FALSE(fs::exists(output_dir() / "never.png"));
+}
+
+TEST(RenderChart, ProfilesWithPointsAndLogChart) {
+  ChartSpec spec;
+  spec.title = "Couette profiles";
+  spec.x_label = "u / U";
+  spec.y_label = "y / L";
+  int colour = 0;
+  for (double t : {0.25, 0.5, 1.0}) {
+    Series s;
+    s.color_index = colour;
+    s.label = "analytic, 4(nu t)^1/2 / L = " + std::to_string(t).substr(0, 4);
+    Series p;
+    p.label = "SPH, " + std::to_string(t).substr(0, 4);
+    p.style = Series::Style::Points;
+    p.color_index = colour++;
+    for (int k = 0; k <= 40; ++k) {
+      const double y = k / 40.0;
+      s.x.push_back(std::erfc((1.0 - y) / t));
+      s.y.push_back(y);
+      if (k % 4 == 0) {
+        p.x.push_back(std::erfc((1.0 - y) / t) * (1.0 + 0.02 * std::sin(7.0 * y)));
+        p.y.push_back(y);
+      }
+    }
+    spec.series.push_back(s);
+    spec.series.push_back(p);
+  }
+  spec.legend_position = "bottom-right";
+  spec.x_range = std::make_pair(0.0, 1.0);
+  spec.y_range = std::make_pair(0.0, 1.0);
+  const fs::path png = output_dir() / "chart_profiles.png";
+  write_chart(spec, png);
+  check_baseline(png, "chart_profiles");
+
+  ChartSpec log;
+  log.title = "density rms";
+  log.x_label = "t";
+  log.y_label = "rms(rho / rho0 - 1)";
+  log.log_y = true;
+  Series decay;
+  decay.label = "decay";
+  decay.style = Series::Style::LinePoints;
+  for (int k = 0; k < 50; ++k) {
+    decay.x.push_back(0.1 * k);
+    decay.y.push_back(0.1 * std::exp(-0.8 * k * 0.1) + 1e-4);
+  }
+  log.series.push_back(decay);
+  const fs::path log_png = output_dir() / "chart_log.png";
+  write_chart(log, log_png);
+  expect_not_blank(read_png(log_png), log_png.string());
+  log.series[0].y[3] = -1.0;
+  EXPECT_THROW(write_chart(log, output_dir() / "bad.png"), RenderError);
+}
+
+// The grid fields behind glyphs, streamlines and psi.
+TEST(RenderField, InterpolationReproducesLinearFieldInside) {
+  Particles<2> ps = lattice(40);
+  for (std::size_t a = 0; a < ps.size(); ++a) ps.u[a] = Vec<2>(ps.r[a].y(), 2.0 - ps.r[a].x());
+  const ParticleView<2> v = view_of(ps, 0, 0);
+  const ParticleInterpolator interp(v, smoothing_length(v, 0.0));
+  EXPECT_NEAR(smoothing_length(v, 0.0), 1.3 / 40.0, 1e-12);
+  for (double x : {0.3, 0.5, 0.71}) {
+    for (double y : {0.25, 0.6}) {
+      const Vec<2> u = interp.velocity(Vec<2>(x, y));
+      EXPECT_NEAR(u.x(), y, 5e-3);
+      EXPECT_NEAR(u.y(), 2.0 - x, 5e-3);
+    }
+  }
+  double w = 1.0;
+  EXPECT_EQ(interp.velocity(Vec<2>(3.0, 3.0), &w), Vec<2>::Zero());
+  EXPECT_EQ(w, 0.0);
+}
+
+TEST(RenderField, StreamFunctionOfAnalyticCavityFlow) {
+  const Grid2 g = make_grid(Box<2>{}, 81);
+  ASSERT_EQ(g.nx, 81);
+  ASSERT_EQ(g.ny, 81);
+  std::vector<Vec<2>> vel(g.size());
+  const double h = 1e-6;
+  for (int j = 0; j < g.ny; ++j) {
+    for (int i = 0; i < g.nx; ++i) {
+      const Vec<2> x = g.node(i, j);
+      vel[i + g.nx * j] =
+          Vec<2>((cavity_psi(x.x(), x.y() + h) - cavity_psi(x.x(), x.y() - h)) / (2 * h),
+                 -(cavity_psi(x.x() + h, x.y()) - cavity_psi(x.x() - h, x.y())) / (2 * h));
+    }
+  }
+  StreamFunctionSolver solver;
+  const std::vector<double> psi = solver.solve(g, vel);
+  double err = 0.0;
+  for (int j = 0; j < g.ny; ++j) {
+    for (int i = 0; i < g.nx; ++i) {
+      const Vec<2> x = g.node(i, j);
+      err = std::max(err, std::abs(psi[i + g.nx * j] - cavity_psi(x.x(), x.y())));
+    }
+  }
+  EXPECT_LT(err, 2e-3);  // of psi_min = -0.1
+  EXPECT_NEAR(psi[40 + 81 * 40], -0.1, 2e-3);
+  const std::vector<double> again = solver.solve(g, vel);  // cached factorisation
+  EXPECT_EQ(psi, again);
+}
+
+TEST(RenderField, GhiaLevels) {
+  const PsiLevels l = stream_function_levels(-0.1034, 1.25e-5, 1.0);
+  ASSERT_FALSE(l.main.empty());
+  EXPECT_DOUBLE_EQ(l.main.front(), -1e-10);
+  EXPECT_DOUBLE_EQ(l.main.back(), -0.1);
+  ASSERT_EQ(l.secondary.size(), 4u);  // 1e-8, 1e-7, 1e-6, 1e-5
+  EXPECT_DOUBLE_EQ(l.secondary.back(), 1e-5);
+  const PsiLevels flipped = stream_function_levels(-1e-6, 0.05, 1.0);
+  EXPECT_GT(flipped.main.front(), 0.0);
+  EXPECT_LT(flipped.secondary.front(), 0.0);
+}
+
+}  // namespace
+}  // namespace sph::render
+
+int main(int argc, char** argv) { return sph::render::testing::run_all_tests(argc, argv); }
