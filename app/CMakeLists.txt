@@ -1,5 +1,5 @@
 # app/: the run loop and the command line.
-add_library(sph_app STATIC run.cpp)
+add_library(sph_app STATIC run.cpp render_command.cpp)
 target_link_libraries(sph_app PUBLIC sph_cases sph_sim sph_io sph_render PRIVATE CLI11::CLI11 fmt::fmt sph_warnings)
 add_executable(sph main.cpp)
 target_link_libraries(sph PRIVATE sph_app CLI11::CLI11 fmt::fmt sph_warnings)

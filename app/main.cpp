@@ -1,4 +1,5 @@
 // sph: SPH computation of incompressible viscous flows (Pozorski & Wawrenczuk 2002).
+#include "render_command.hpp"
 #include "run.hpp"
 
 #include <CLI/CLI.hpp>
@@ -25,6 +26,31 @@ int main(int argc, char** argv) {
   chk->add_option("case", opt.case_file, "Case file (TOML)")->required();
   chk->add_option("--set", opt.overrides, "Override a case key (repeatable)")->take_all();
 
+  sph::app::RenderCommandOptions ropt;
+  auto* rnd = cli.add_subcommand("render", "Re-render the saved .vtu output of a run as PNG frames (2-D)");
+  rnd->add_option("out_dir", ropt.out_dir, "A run's output folder (case.toml, particles.pvd, *.vtu)")
+      ->required();
+  std::string frames_dir;
+  rnd->add_option("--out", frames_dir, "Folder for the frames (default: OUT_DIR/frames)");
+  rnd->add_option("--every", ropt.every, "Render every Nth saved output (the last one always)")
+      ->check(CLI::PositiveNumber);
+  std::string color_by, backend;
+  rnd->add_option("--color-by", color_by, "Particle colouring")
+      ->check(CLI::IsMember({"speed", "pressure", "density", "phase"}));
+  int stream_function = 0, glyphs = 0, streamlines = 0;  // +1 --x, -1 --no-x, 0 as saved
+  rnd->add_flag("--stream-function,!--no-stream-function", stream_function,
+                "Draw (or not) stream-function contours at Ghia's levels");
+  rnd->add_flag("--glyphs,!--no-glyphs", glyphs, "Draw (or not) velocity arrows");
+  rnd->add_flag("--streamlines,!--no-streamlines", streamlines, "Draw (or not) streamlines");
+  int width = 0, height = 0;
+  rnd->add_option("--width", width, "Frame width in pixels")->check(CLI::Range(64, 8192));
+  rnd->add_option("--height", height, "Frame height in pixels")->check(CLI::Range(64, 8192));
+  rnd->add_option("--backend", backend, "Off-screen OpenGL context")
+      ->check(CLI::IsMember({"osmesa", "egl"}));
+  rnd->add_option("--set", ropt.overrides, "Override a render.* key of the saved case (repeatable)")
+      ->take_all();
+  rnd->add_flag("--quiet,-q", ropt.quiet, "Print only errors and the final summary");
+
   auto* docs = cli.add_subcommand("docs", "Print the case-file format (Markdown, generated from the schema)");
 
   try {
@@ -37,6 +63,20 @@ int main(int argc, char** argv) {
   opt.render = !no_render;
   if (*run) return sph::app::run(opt);
   if (*chk) return sph::app::check(opt);
+  if (*rnd) {
+    if (!frames_dir.empty()) ropt.frames_dir = frames_dir;
+    auto flag = [&](const char* key, int v) {
+      if (v != 0) ropt.overrides.push_back(fmt::format("{}={}", key, v > 0 ? "true" : "false"));
+    };
+    flag("render.stream_function", stream_function);
+    flag("render.glyphs", glyphs);
+    flag("render.streamlines", streamlines);
+    if (!color_by.empty()) ropt.overrides.push_back("render.color_by=" + color_by);
+    if (!backend.empty()) ropt.overrides.push_back("render.backend=" + backend);
+    if (width > 0) ropt.overrides.push_back(fmt::format("render.width={}", width));
+    if (height > 0) ropt.overrides.push_back(fmt::format("render.height={}", height));
+    return sph::app::render_output(ropt);
+  }
   if (*docs) {
     std::cout << sph::app::case_format_markdown();
     return 0;

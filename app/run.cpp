@@ -282,6 +282,7 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   summary << "key,value\n";
   summary << fmt::format("steps,{}\nsimulated_time,{:.17g}\nwall_seconds,{:.6g}\nrender_seconds,{:.6g}\nparticles,{}\n",
                          solver.step_count(), solver.time(), wall, render_seconds, solver.particles().size());
+  summary << fmt::format("wall_reflections,{}\n", solver.wall_reflections());
   for (const auto& [k, v] : res.figures) summary << fmt::format("{},{:.17g}\n", k, v);
   io::write_text_atomic(out / "summary.csv", summary.str());
   fmt::print("sph: {} after {} steps, t = {:.6g}, wall {:.2f} s (render {:.2f} s)\n", stop_reason,

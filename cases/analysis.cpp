@@ -239,7 +239,14 @@ class CavityAnalysis final : public Analysis<2> {
     re_ = std::abs(lid_) * L / sc.params.nu;
   }
 
+  void on_step(Solver<2>& s) override {
+    // The density rms at the auxiliary-mesh cell centres against convective time (Fig. 4).
+    rms_.push_back({s.time() * std::abs(lid_) / sc_.params.domain.extent()[0],
+                    s.diagnostics().mesh_density_rms, s.diagnostics().density_rms});
+  }
+
   void on_output(Solver<2>& s) override {
+    if (rms_.empty()) on_step(s);
     // Average the profiles over the outputs in the last 10 % of the run (a steady state).
     if (s.time() < 0.9 * sc_.end_time) return;
     auto [u, v] = profiles(s, samples());
@@ -330,6 +337,21 @@ class CavityAnalysis final : public Analysis<2> {
       cu_chart.series.push_back(std::move(gus));
       cv_chart.series.push_back(std::move(gvs));
     }
+    io::write_csv(out / "density_rms.csv", {"convective_time", "mesh_density_rms", "particle_density_rms"}, rms_);
+    Series rs{"density rms at the mesh cell centres / rho0", {}, {}, Series::Style::Line};
+    for (const auto& r : rms_) {
+      rs.x.push_back(r[0]);
+      rs.y.push_back(r[1]);
+    }
+    res.charts.emplace_back(out / "density_rms.png",
+                            chart(fmt::format("Cavity Re = {:g}: density rms ({})", re_, to_string(sc_.params.scheme)),
+                                  "t U / L", "density rms / rho0", {rs}));
+    if (!rms_.empty()) {
+      res.figures["mesh_density_rms_final"] = rms_.back()[1];
+      double mx = 0;
+      for (const auto& r : rms_) mx = std::max(mx, r[1]);
+      res.figures["mesh_density_rms_max"] = mx;
+    }
     res.charts.emplace_back(out / "centerline_u.png", std::move(cu_chart));
     res.charts.emplace_back(out / "centerline_v.png", std::move(cv_chart));
     return res;
@@ -368,6 +390,7 @@ class CavityAnalysis final : public Analysis<2> {
   }
 
   Scene<2> sc_;
+  std::vector<std::vector<double>> rms_;
   double lid_ = 1, re_ = 0;
   std::vector<double> u_avg_, v_avg_;
   int n_avg_ = 0;

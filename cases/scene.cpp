@@ -163,6 +163,7 @@ Scene<D> build_scene(const io::Config& cfg) {
   p.number_density = cfg.get_string("scheme.density") == "number-density";
   p.aux_spacing = cfg.get_float("scheme.aux_spacing");
   if (p.aux_spacing <= 0) p.aux_spacing = dx;
+  p.projection_passes = static_cast<int>(cfg.get_int("scheme.projection_passes"));
   p.refactor_density_matrix = cfg.get_string("scheme.density_matrix") == "refactor";
 
   p.dt = cfg.get_float("time.dt");

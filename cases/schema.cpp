@@ -144,6 +144,10 @@ io::Schema make_schema() {
       .add(num("scheme.aux_spacing", 0.0, "m",
                "Spacing of the auxiliary mesh of the pressure corrections; 0: the particle spacing.",
                0.0))
+      .add(integer("scheme.projection_passes", 1,
+                   "Passes of the divergence projection per step: each pass solves eq. (3.4) for "
+                   "what the previous one left (the SPH divergence and the mesh Laplacian agree "
+                   "only to O((k h)^2)).", 1, 10))
       .add(text("scheme.density_matrix", "pcg",
                 "How the variable-coefficient matrix of eq. (3.12) is solved: pcg (conjugate "
                 "gradients preconditioned by the constant-coefficient factor) or refactor "

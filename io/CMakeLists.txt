@@ -1,7 +1,8 @@
-# io/: case files, .vtu/.pvd, CSV (and HDF5 checkpoints). Imports sim/ for the particle view only.
+# io/: case files, .vtu/.pvd, CSV and HDF5 checkpoints. Imports sim/ for the particle view only.
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML)
-add_library(sph_io STATIC config.cpp output.cpp vtu.cpp)
-# VTK and toml++ are linked privately: their headers stay out of io/*.hpp, and as imported targets
-# their include folders are SYSTEM, so their warnings do not trip -Werror.
-target_link_libraries(sph_io PUBLIC sph_core PRIVATE PkgConfig::TOMLPP fmt::fmt ${VTK_LIBRARIES} sph_warnings)
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_library(sph_io STATIC config.cpp output.cpp vtu.cpp checkpoint.cpp)
+# VTK, HDF5 and toml++ are linked privately: their headers stay out of io/*.hpp, and as imported
+# targets their include folders are SYSTEM, so their warnings do not trip -Werror.
+target_link_libraries(sph_io PUBLIC sph_core PRIVATE PkgConfig::TOMLPP fmt::fmt ${VTK_LIBRARIES} HDF5::HDF5 sph_warnings)
 vtk_module_autoinit(TARGETS sph_io MODULES ${VTK_LIBRARIES})

@@ -237,6 +237,7 @@ std::string check_value(const KeySpec& s, const Value& v) {
       const double x = std::get<double>(v);
       if (std::isnan(x)) return "must be a number, got nan";
       if (!in_range(s, x)) return fmt::format("must be {}, got {}", range_text(s), fmt_double(x));
+      if (std::isinf(x)) return fmt::format("must be a finite number, got {}", fmt_double(x));
       break;
     }
     case ValueType::String: {
@@ -260,6 +261,10 @@ std::string check_value(const KeySpec& s, const Value& v) {
         if (std::isnan(x[i])) return fmt::format("element {}: must be a number, got nan", i + 1);
         if (!in_range(s, x[i])) {
           return fmt::format("element {}: must be {}, got {}", i + 1, range_text(s),
+                             fmt_double(x[i]));
+        }
+        if (std::isinf(x[i])) {
+          return fmt::format("element {}: must be a finite number, got {}", i + 1,
                              fmt_double(x[i]));
         }
       }
@@ -562,7 +567,33 @@ class Loader {
       }
       best = closest(path, sections);
     }
-    return best.empty() ? std::string() : fmt::format(" (did you mean '{}'?)", best);
+    if (!best.empty()) return fmt::format(" (did you mean '{}'?)", best);
+    return listing(path);
+  }
+
+  // No close match: what the key's table does hold, or the sections there are.
+  std::string listing(const std::string& path) const {
+    for (std::string table = parent_of(path); !table.empty(); table = parent_of(table)) {
+      std::vector<std::string> names;
+      for (const auto& k : schema_.keys()) {
+        if (!k.path.starts_with(table + ".")) continue;
+        std::string rest = k.path.substr(table.size() + 1);
+        rest = rest.substr(0, rest.find('.'));
+        if (std::find(names.begin(), names.end(), rest) == names.end()) names.push_back(rest);
+      }
+      if (names.empty()) continue;
+      if (names.size() > 12) return fmt::format(" (see `sph docs` for the keys of [{}])", table);
+      return fmt::format(" (the keys of [{}] are: {})", table, join(names, ", "));
+    }
+    std::vector<std::string> sections;
+    for (const auto& k : schema_.keys()) {
+      const std::string sec = section_of(k.path);
+      if (!sec.empty() && std::find(sections.begin(), sections.end(), sec) == sections.end()) {
+        sections.push_back(sec);
+      }
+    }
+    if (sections.empty()) return {};
+    return fmt::format(" (the sections are: {})", join(sections, ", "));
   }
 
  private:
@@ -578,6 +609,54 @@ class Loader {
   std::map<std::string, Value>& values_;
   std::map<std::string, bool>& given_;
 };
+
+// `s` made safe to print on one line: control bytes and invalid UTF-8 become '?'.
+std::string printable(const std::string& s) {
+  std::string out;
+  const auto* p = reinterpret_cast<const unsigned char*>(s.data());
+  const std::size_t n = s.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned char c = p[i];
+    std::size_t len = 0;
+    if (c < 0x80) {
+      out += (c < 0x20 || c == 0x7f) ? '?' : static_cast<char>(c);
+      ++i;
+      continue;
+    }
+    if (c >= 0xc2 && c <= 0xdf) len = 2;
+    if (c >= 0xe0 && c <= 0xef) len = 3;
+    if (c >= 0xf0 && c <= 0xf4) len = 4;
+    bool ok = len > 0 && i + len <= n;
+    for (std::size_t k = 1; ok && k < len; ++k) ok = (p[i + k] & 0xc0) == 0x80;
+    if (ok) {
+      out.append(s, i, len);
+      i += len;
+    } else {
+      out += '?';
+      ++i;
+    }
+  }
+  return out;
+}
+
+// Line `line` (1-based) of `text`, trimmed and made printable, for syntax-error messages; "" when
+// there is no such line or it is blank.
+std::string source_line(const std::string& text, std::size_t line) {
+  if (line == 0) return {};
+  std::size_t begin = 0;
+  for (std::size_t l = 1; l < line; ++l) {
+    begin = text.find('\n', begin);
+    if (begin == std::string::npos) return {};
+    ++begin;
+  }
+  std::size_t end = text.find('\n', begin);
+  if (end == std::string::npos) end = text.size();
+  std::string s = text.substr(begin, std::min<std::size_t>(end - begin, 200));
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return {};
+  s = s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
+  return s.size() > 60 ? printable(s.substr(0, 60)) + "..." : printable(s);
+}
 
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r\n");
@@ -619,8 +698,10 @@ Config Config::parse(const std::string& text, const std::string& origin, const S
     doc = toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
     const auto& b = e.source().begin;
-    throw CaseError(fmt::format("{}:{}:{}: syntax error: {}", origin, b.line, b.column,
-                                one_line(std::string(e.description()))));
+    const std::string line = source_line(text, b.line);
+    throw CaseError(fmt::format("{}:{}:{}: syntax error: {}{}", origin, b.line, b.column,
+                                printable(one_line(std::string(e.description()))),
+                                line.empty() ? std::string() : " (line: " + line + ")"));
   }
 
   std::vector<Item> items;
@@ -676,6 +757,15 @@ Config Config::parse(const std::string& text, const std::string& origin, const S
   for (const auto& k : cfg.schema_.keys()) {
     if (cfg.values_.count(k.path)) continue;
     if (!k.default_value) {
+      if (doc.empty() && overrides.empty()) {
+        std::vector<std::string> required;
+        for (const auto& r : cfg.schema_.keys()) {
+          if (!r.default_value) required.push_back(r.path);
+        }
+        throw CaseError(fmt::format(
+            "{}: the case file holds no keys (empty?); missing required key '{}' (required: {})",
+            origin, k.path, join(required, ", ")));
+      }
       std::string msg = fmt::format("{}: missing required key '{}'", origin, k.path);
       if (!k.description.empty()) msg += fmt::format(" ({})", one_line(k.description));
       throw CaseError(msg);

@@ -97,6 +97,38 @@ std::vector<Vec<2>> ParticleInterpolator::velocity(const Grid2& grid) const {
   return out;
 }
 
+std::vector<double> ParticleInterpolator::scalar(const Grid2& grid, std::span<const double> values,
+                                                 double outside) const {
+  if (values.size() != view_.size()) {
+    throw std::invalid_argument("ParticleInterpolator::scalar: one value per particle expected");
+  }
+  const double support2 = kernel_.support() * kernel_.support();
+  std::vector<double> out(grid.size(), outside);
+  for (int gj = 0; gj < grid.ny; ++gj) {
+    for (int gi = 0; gi < grid.nx; ++gi) {
+      const Vec<2> x = grid.node(gi, gj);
+      const int ci = static_cast<int>(std::floor((x.x() - lo_.x()) / cell_));
+      const int cj = static_cast<int>(std::floor((x.y() - lo_.y()) / cell_));
+      double sum = 0.0, wsum = 0.0;
+      for (int j = std::max(0, cj - 1); j <= std::min(cy_ - 1, cj + 1); ++j) {
+        for (int i = std::max(0, ci - 1); i <= std::min(cx_ - 1, ci + 1); ++i) {
+          const int c = i + cx_ * j;
+          for (int k = start_[c]; k < start_[c + 1]; ++k) {
+            const int b = order_[k];
+            const double r2 = (x - view_.r[b]).squaredNorm();
+            if (r2 >= support2) continue;
+            const double w = volume_[b] * kernel_.value(std::sqrt(r2));
+            sum += w * values[b];
+            wsum += w;
+          }
+        }
+      }
+      if (wsum > 0.0) out[gi + static_cast<std::size_t>(grid.nx) * gj] = sum / wsum;
+    }
+  }
+  return out;
+}
+
 std::vector<double> StreamFunctionSolver::solve(const Grid2& g, const std::vector<Vec<2>>& vel) {
   if (vel.size() != g.size() || g.nx < 3 || g.ny < 3) {
     throw std::invalid_argument("StreamFunctionSolver: velocity does not match the grid");

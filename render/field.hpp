@@ -5,6 +5,7 @@
 #include <Eigen/SparseCholesky>
 #include <cstddef>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "sim/kernel.hpp"
@@ -41,6 +42,10 @@ class ParticleInterpolator {
   // Velocity at x; `weight` (optional) receives sum_b V_b W, 0 when no particle is in reach.
   Vec<2> velocity(const Vec<2>& x, double* weight = nullptr) const;
   std::vector<Vec<2>> velocity(const Grid2& grid) const;
+  // Any per-particle value (one per particle), interpolated the same way onto the grid's nodes;
+  // nodes with no particle in reach get `outside`.
+  std::vector<double> scalar(const Grid2& grid, std::span<const double> values,
+                             double outside = 0.0) const;
   double h() const { return kernel_.h(); }
 
  private:

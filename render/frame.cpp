@@ -6,6 +6,7 @@
 #include <vtkCellArray.h>
 #include <vtkContourFilter.h>
 #include <vtkCoordinate.h>
+#include <vtkDataSetMapper.h>
 #include <vtkDoubleArray.h>
 #include <vtkFloatArray.h>
 #include <vtkGenericOpenGLRenderWindow.h>
@@ -34,6 +35,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <set>
 
 #include "render/colormap.hpp"
@@ -88,6 +90,48 @@ vtkSmartPointer<vtkActor> line_actor(vtkAlgorithmOutput* port, const detail::Rgb
   return actor;
 }
 
+// A "nice" tick step (1, 2, 2.5 or 5 times a power of ten) giving about `count` intervals.
+double nice_step(double range, int count) {
+  const double raw = range / std::max(1, count);
+  const double p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 2.5, 5.0}) {
+    if (raw <= m * p * (1.0 + 1e-9)) return m * p;
+  }
+  return 10.0 * p;
+}
+
+// printf format with just enough decimals for multiples of `step`.
+std::string tick_format(double step, double largest) {
+  if (largest >= 1e5 || largest < 1e-3) return "%.3g";
+  int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
+  const double scaled = step * std::pow(10.0, decimals);
+  if (std::abs(scaled - std::round(scaled)) > 1e-6) ++decimals;  // 2.5, 0.25, ...
+  return "%." + std::to_string(std::min(decimals, 6)) + "f";
+}
+
+// A flat arrow pointing along +x, length 1, centred on the origin: one polygon that is
+// star-shaped about its first vertex (the tip), so a triangle fan fills it correctly.
+vtkSmartPointer<vtkPolyData> flat_arrow() {
+  static const double kShape[7][2] = {{0.5, 0.0},     {0.12, 0.2},    {0.12, 0.065}, {-0.5, 0.065},
+                                      {-0.5, -0.065}, {0.12, -0.065}, {0.12, -0.2}};
+  vtkNew<vtkPoints> pts;
+  vtkNew<vtkCellArray> poly;
+  vtkNew<vtkCellArray> outline;
+  poly->InsertNextCell(7);
+  outline->InsertNextCell(8);
+  for (int k = 0; k < 7; ++k) {
+    pts->InsertNextPoint(kShape[k][0], kShape[k][1], 0.0);
+    poly->InsertCellPoint(k);
+    outline->InsertCellPoint(k);
+  }
+  outline->InsertCellPoint(0);
+  auto out = vtkSmartPointer<vtkPolyData>::New();
+  out->SetPoints(pts);
+  out->SetPolys(poly);
+  out->SetLines(outline);
+  return out;
+}
+
 }  // namespace
 
 struct FrameRenderer::Impl {
@@ -99,6 +143,7 @@ struct FrameRenderer::Impl {
   vtkNew<vtkTextActor> bar_title;
   std::vector<vtkSmartPointer<vtkProp>> legend;  // phase swatches and labels
   vtkNew<vtkLookupTable> lut;
+  vtkNew<vtkDoubleArray> ticks;  // scalar-bar labels
   StreamFunctionSolver psi_solver;
   FrameTimings timings;
   std::string info;
@@ -262,7 +307,11 @@ struct FrameRenderer::Impl {
   }
 
   // Particle splats coloured through the lookup table; sets up the scalar bar.
-  void add_particles(const ParticleView<2>& v, double spacing, double world_per_px) {
+  // With `interp` (contours or streamlines drawn over the particles), the discs overlap and the
+  // same quantity interpolated onto `grid` is laid under them, so that no white gaps between
+  // particles compete with the lines.
+  void add_particles(const ParticleView<2>& v, double spacing, double world_per_px,
+                     const ParticleInterpolator* interp, const Grid2& grid) {
     const std::size_t n = v.size();
     vtkNew<vtkPoints> pts;
     pts->SetDataTypeToDouble();
@@ -315,6 +364,23 @@ struct FrameRenderer::Impl {
       // Ends that are zero up to round-off are shown as 0 (not -1.7e-11).
       if (std::abs(lo) < 1e-9 * (hi - lo)) lo = 0.0;
       if (std::abs(hi) < 1e-9 * (hi - lo)) hi = 0.0;
+      // Ticks at round numbers; a data range that ends just short of a tick is widened to it
+      // (0 .. 0.991 shows as 0 .. 1 with ticks 0, 0.2, ..., 1).
+      const double step = nice_step(hi - lo, 5);
+      if (!opt.color_range) {
+        const double up = std::ceil(hi / step - 1e-9) * step;
+        const double down = std::floor(lo / step + 1e-9) * step;
+        if (up - hi <= 0.1 * (hi - lo)) hi = up;
+        if (lo - down <= 0.1 * (hi - lo)) lo = down;
+      }
+      ticks->Reset();
+      for (double t = std::ceil(lo / step - 1e-9) * step; t <= hi + 1e-9 * step; t += step) {
+        ticks->InsertNextValue(std::abs(t) < 1e-9 * step ? 0.0 : t);
+      }
+      bar->SetCustomLabels(ticks);
+      bar->SetUseCustomLabels(ticks->GetNumberOfTuples() >= 2);
+      bar->SetLabelFormat(
+          tick_format(step, std::max(std::abs(lo), std::abs(hi))).c_str());
       detail::fill_continuous(lut, map, lo, hi);
       bar_title->SetInput(by == "speed" ? "speed |u|" : by.c_str());
       bar->SetVisibility(true);
@@ -331,7 +397,8 @@ struct FrameRenderer::Impl {
     mapper->SetScalarModeToUsePointData();
     mapper->EmissiveOff();
     double scale = opt.point_scale;
-    if (!(scale > 0.0)) scale = spacing / world_per_px >= 8.0 ? 0.95 : 1.5;
+    if (!(scale > 0.0)) scale = spacing / world_per_px >= 8.0 && interp == nullptr ? 0.95 : 1.5;
+    if (interp != nullptr && by != "phase") add_field_under(*interp, grid, scalars, v.domain);
     mapper->SetScaleFactor(0.5 * scale * spacing);
     mapper->SetSplatShaderCode(
         "//VTK::Color::Impl\n"
@@ -345,6 +412,32 @@ struct FrameRenderer::Impl {
     actor->GetProperty()->SetAmbient(1.0);
     actor->GetProperty()->SetDiffuse(0.0);
     actor->GetProperty()->SetSpecular(0.0);
+    scene->AddActor(actor);
+  }
+
+  // The particles' scalars interpolated onto the grid, as a smooth colour image below the discs.
+  void add_field_under(const ParticleInterpolator& interp, const Grid2& g, vtkDataArray* scalars,
+                       const Box<2>& d) {
+    std::vector<double> values(static_cast<std::size_t>(scalars->GetNumberOfTuples()));
+    for (std::size_t b = 0; b < values.size(); ++b) {
+      values[b] = scalars->GetComponent(static_cast<vtkIdType>(b), 0);
+    }
+    const std::vector<double> field = interp.scalar(g, values, lut->GetTableRange()[0]);
+    auto img = image_of(g, -0.002 * d.extent().maxCoeff());
+    vtkNew<vtkDoubleArray> a;
+    a->SetName("field");
+    a->SetNumberOfValues(static_cast<vtkIdType>(field.size()));
+    for (std::size_t k = 0; k < field.size(); ++k) a->SetValue(static_cast<vtkIdType>(k), field[k]);
+    img->GetPointData()->SetScalars(a);
+    vtkNew<vtkDataSetMapper> mapper;
+    mapper->SetInputData(img);
+    mapper->SetLookupTable(lut);
+    mapper->UseLookupTableScalarRangeOn();
+    mapper->ScalarVisibilityOn();
+    mapper->InterpolateScalarsBeforeMappingOn();
+    vtkNew<vtkActor> actor;
+    actor->SetMapper(mapper);
+    actor->GetProperty()->LightingOff();
     scene->AddActor(actor);
   }
 
@@ -498,7 +591,8 @@ struct FrameRenderer::Impl {
     }
     img->GetPointData()->SetScalars(a);
     const PsiLevels levels = stream_function_levels(lo, hi, scale);
-    const double width = std::max(1.0, 1.5 * opt.height / 1024.0);
+    // Lines of 2 px (at 1024 px) on a white halo, legible over dark and light colours alike.
+    const double width = std::max(1.0, 2.0 * opt.height / 1024.0);
     auto draw = [&](const std::vector<double>& values, const detail::Rgb& colour) {
       if (values.empty()) return;
       vtkNew<vtkContourFilter> contour;
@@ -510,22 +604,30 @@ struct FrameRenderer::Impl {
       contour->ComputeScalarsOff();
       contour->ComputeNormalsOff();
       contour->Update();
-      scene->AddActor(line_actor(contour->GetOutputPort(), colour, width));
+      auto halo = line_actor(contour->GetOutputPort(), {1.0, 1.0, 1.0}, width + 1.5);
+      auto line = line_actor(contour->GetOutputPort(), colour, width);
+      line->SetPosition(0.0, 0.0, 0.0005 * (g.dx * (g.nx - 1)));  // above its halo
+      scene->AddActor(halo);
+      scene->AddActor(line);
     };
     draw(levels.main, {0.0, 0.0, 0.0});
-    draw(levels.secondary, {0.85, 0.05, 0.05});
+    // Counter-rotating corner vortices: Ghia's small levels of the other sign, in red.
+    draw(levels.secondary, {0.85, 0.0, 0.0});
   }
 
-  void add_glyphs(const ParticleInterpolator& interp, const Box<2>& d, double umax, double z) {
+  // Velocity arrows on a regular grid: flat, black on a white halo (legible on every colour of
+  // the maps), length proportional to |u| (kArrowLength cells at the scale speed); arrows shorter
+  // than a fifth of that or 9 pixels are left out (dots, not arrows). A reference arrow with its
+  // speed goes under the scalar bar.
+  static constexpr double kArrowLength = 0.85;
+  void add_glyphs(const ParticleInterpolator& interp, const Box<2>& d, double umax, double z,
+                  double world_per_px) {
     const Vec<2> e = d.extent();
     const double l = std::max(e.x(), e.y());
     const double s = l / std::max(1, opt.glyph_count);
     const int gx = std::max(1, static_cast<int>(std::lround(e.x() / s)));
     const int gy = std::max(1, static_cast<int>(std::lround(e.y() / s)));
-    vtkNew<vtkPoints> pts;
-    vtkNew<vtkDoubleArray> vec;
-    vec->SetName("velocity");
-    vec->SetNumberOfComponents(3);
+    std::vector<std::pair<Vec<2>, Vec<2>>> samples;
     double vmax = 0.0;
     for (int j = 0; j < gy; ++j) {
       for (int i = 0; i < gx; ++i) {
@@ -533,32 +635,90 @@ struct FrameRenderer::Impl {
         double w = 0.0;
         const Vec<2> u = interp.velocity(x, &w);
         if (!(w > 0.0)) continue;
-        pts->InsertNextPoint(x.x(), x.y(), z);
-        vec->InsertNextTuple3(u.x(), u.y(), 0.0);
+        samples.emplace_back(x, u);
         vmax = std::max(vmax, u.norm());
       }
     }
     const double scale_speed = opt.velocity_scale > 0.0 ? opt.velocity_scale : std::max(vmax, umax);
-    if (pts->GetNumberOfPoints() == 0 || !(scale_speed > 0.0)) return;
-    vtkNew<vtkPolyData> poly;
-    poly->SetPoints(pts);
-    poly->GetPointData()->SetVectors(vec);
-    vtkNew<vtkArrowSource> arrow;
-    arrow->SetArrowOriginToCenter();
-    arrow->SetTipResolution(12);
-    arrow->SetShaftResolution(8);
-    arrow->SetTipLength(0.32);
-    arrow->SetTipRadius(0.13);
-    arrow->SetShaftRadius(0.04);
-    vtkNew<vtkGlyph3D> glyph;
-    glyph->SetInputData(poly);
-    glyph->SetSourceConnection(arrow->GetOutputPort());
-    glyph->SetVectorModeToUseVector();
-    glyph->SetScaleModeToScaleByVector();
-    glyph->OrientOn();
-    glyph->SetScaleFactor(0.9 * s / scale_speed);
-    glyph->Update();
-    scene->AddActor(line_actor(glyph->GetOutputPort(), {0.0, 0.0, 0.0}, 1.0));
+    if (samples.empty() || !(scale_speed > 0.0)) return;
+    vtkNew<vtkPoints> pts;
+    vtkNew<vtkDoubleArray> vec;
+    vec->SetName("velocity");
+    vec->SetNumberOfComponents(3);
+    const double factor = kArrowLength * s / scale_speed;
+    // Shortest arrow drawn: a fifth of the full length, and at least 9 pixels.
+    const double shortest = std::max(0.2 * scale_speed, 9.0 * world_per_px / factor);
+    for (const auto& [x, u] : samples) {
+      if (u.norm() < shortest) continue;
+      pts->InsertNextPoint(x.x(), x.y(), z);
+      vec->InsertNextTuple3(u.x(), u.y(), 0.0);
+    }
+    if (pts->GetNumberOfPoints() > 0) {
+      vtkNew<vtkPolyData> poly;
+      poly->SetPoints(pts);
+      poly->GetPointData()->SetVectors(vec);
+      const auto shape = flat_arrow();
+      for (bool fill : {true, false}) {
+        vtkNew<vtkPolyData> source;
+        source->SetPoints(shape->GetPoints());
+        if (fill) source->SetPolys(shape->GetPolys());
+        if (!fill) source->SetLines(shape->GetLines());
+        vtkNew<vtkGlyph3D> glyph;
+        glyph->SetInputData(poly);
+        glyph->SetSourceData(source);
+        glyph->SetVectorModeToUseVector();
+        glyph->SetScaleModeToScaleByVector();
+        glyph->OrientOn();
+        glyph->SetScaleFactor(factor);
+        glyph->Update();
+        // A black arrow over a white outline (its halo), as the contour lines.
+        auto actor = line_actor(glyph->GetOutputPort(), fill ? detail::Rgb{0.0, 0.0, 0.0}
+                                                             : detail::Rgb{1.0, 1.0, 1.0},
+                                std::max(1.0, 1.5 * opt.height / 1024.0));
+        if (fill) actor->SetPosition(0.0, 0.0, 0.001 * l);
+        scene->AddActor(actor);
+      }
+    }
+    add_arrow_key(scale_speed, factor * scale_speed / world_per_px);
+  }
+
+  // The reference arrow (length_px pixels for |u| = speed) and its label, in the scalar-bar pane.
+  void add_arrow_key(double speed, double length_px) {
+    const double pane_w = kBarBand * opt.width, pane_h = (1.0 - kTitleBand) * opt.height;
+    const double len = std::min(length_px, 0.8 * pane_w);
+    const double x0 = 0.10 * pane_w, y0 = 0.105 * pane_h;
+    const auto shape = flat_arrow();
+    for (bool fill : {false, true}) {
+      vtkNew<vtkPoints> pts;
+      for (vtkIdType k = 0; k < shape->GetNumberOfPoints(); ++k) {
+        double p[3];
+        shape->GetPoint(k, p);
+        // Thickness as drawn in the frame (the arrow scales uniformly with its length).
+        pts->InsertNextPoint(x0 + (p[0] + 0.5) * len, y0 + p[1] * len, 0.0);
+      }
+      vtkNew<vtkPolyData> poly;
+      poly->SetPoints(pts);
+      if (fill) poly->SetPolys(shape->GetPolys());
+      if (!fill) poly->SetLines(shape->GetLines());
+      vtkNew<vtkPolyDataMapper2D> mapper;
+      mapper->SetInputData(poly);
+      auto actor = vtkSmartPointer<vtkActor2D>::New();
+      actor->SetMapper(mapper);
+      actor->GetProperty()->SetColor(0.0, 0.0, 0.0);
+      actor->GetProperty()->SetLineWidth(static_cast<float>(std::max(1.0, opt.height / 1024.0)));
+      bar_pane->AddViewProp(actor);
+      legend.emplace_back(actor);
+    }
+    auto label = vtkSmartPointer<vtkTextActor>::New();
+    char text[64];
+    std::snprintf(text, sizeof text, "|u| = %.3g", speed);
+    label->SetInput(text);
+    style_text(label->GetTextProperty(), std::max(8, static_cast<int>(0.018 * opt.height)));
+    label->GetTextProperty()->SetVerticalJustificationToTop();
+    label->GetPositionCoordinate()->SetCoordinateSystemToViewport();
+    label->SetPosition(x0, y0 - 0.025 * pane_h);
+    bar_pane->AddViewProp(label);
+    legend.emplace_back(label);
   }
 
   void render(const ParticleView<2>& v, const std::filesystem::path& png) {
@@ -580,36 +740,52 @@ struct FrameRenderer::Impl {
     for (auto& p : legend) bar_pane->RemoveViewProp(p);
     legend.clear();
     bar_title->SetInput("");
+    // Room under the scalar bar for the reference arrow of the glyphs.
+    const bool key = opt.glyphs && v.size() > 0;
+    bar->SetPosition(0.10, key ? 0.17 : 0.10);
+    bar->SetPosition2(0.84, key ? 0.69 : 0.76);
     const double world_per_px = place_camera(d);
-    if (opt.particles && v.size() > 0) add_particles(v, spacing, world_per_px);
-    if (opt.axes) add_axes(d, world_per_px);
-    add_outline(d, 0.02 * l);
-    if (!opt.particles || v.size() == 0) bar->SetVisibility(false);
 
     const bool need_grid = (opt.streamlines || opt.stream_function) && v.size() > 0;
+    std::optional<ParticleInterpolator> interp;
+    std::vector<Vec<2>> vel;
+    Grid2 grid;
     if (need_grid || (opt.glyphs && v.size() > 0)) {
-      auto t1 = Clock::now();
-      const ParticleInterpolator interp(v, h);
-      std::vector<Vec<2>> vel;
-      Grid2 grid;
+      const auto t1 = Clock::now();
+      interp.emplace(v, h);
       if (need_grid) {
         const int nodes = opt.grid_nodes > 0
                               ? opt.grid_nodes
                               : std::clamp(static_cast<int>(std::lround(l / spacing)) + 1, 64, 201);
         grid = make_grid(d, nodes);
-        vel = interp.velocity(grid);
+        vel = interp->velocity(grid);
       }
       timings.interpolate = seconds_since(t1);
+    }
+
+    if (opt.particles && v.size() > 0) {
+      add_particles(v, spacing, world_per_px, need_grid ? &*interp : nullptr, grid);
+    }
+    if (opt.axes) add_axes(d, world_per_px);
+    add_outline(d, 0.02 * l);
+    if (!opt.particles || v.size() == 0) bar->SetVisibility(false);
+
+    if (interp) {
       const double uscale = opt.velocity_scale > 0.0 ? opt.velocity_scale : umax;
-      if (opt.stream_function && uscale > 0.0) {
-        t1 = Clock::now();
+      // psi contours are the streamlines of the 2-D flow: tracing both would draw every curve
+      // twice, slightly apart, so the streamlines are left out when the contours are drawn.
+      const bool psi_drawn = opt.stream_function && uscale > 0.0;
+      if (psi_drawn) {
+        const auto t1 = Clock::now();
         const std::vector<double> psi = psi_solver.solve(grid, vel);
         timings.stream_function = seconds_since(t1);
         add_psi(grid, psi, uscale * l, 0.004 * l);
       }
-      t1 = Clock::now();
-      if (opt.streamlines && umax > 0.0) add_streamlines(grid, vel, d, umax, 0.006 * l);
-      if (opt.glyphs) add_glyphs(interp, d, umax, 0.01 * l);
+      const auto t1 = Clock::now();
+      if (opt.streamlines && umax > 0.0 && !psi_drawn) {
+        add_streamlines(grid, vel, d, umax, 0.006 * l);
+      }
+      if (opt.glyphs) add_glyphs(*interp, d, umax, 0.01 * l, world_per_px);
       timings.pipeline = seconds_since(t1);
     }
 

@@ -27,8 +27,14 @@ struct FrameOptions {
   std::string color_by = "speed";  // speed | pressure | density | phase
   bool particles = true;
   bool glyphs = true;            // velocity arrows on a regular grid of interpolated velocity
+                                 // (black on a white halo, length ~ |u|, a reference arrow
+                                 // under the scalar bar; arrows under |u|max / 5 or 9 px left out)
   bool streamlines = true;       // vtkStreamTracer on the velocity interpolated to a grid
-  bool stream_function = false;  // psi contours at non-equidistant levels (cavity, paper Fig. 6)
+                                 // (not drawn when the psi contours are: the same curves)
+  bool stream_function = false;  // psi contours at non-equidistant levels (cavity, paper Fig. 6),
+                                 // black on a white halo; corner vortices in red
+  // Under streamlines or psi contours the particles' quantity, interpolated onto the grid, is
+  // also drawn as a smooth image below the particle discs (no white gaps between particles).
   double smoothing_length =
       0.0;            // h of the solver's kernel for grid interpolation (0: from spacing)
   std::string title;  // e.g. scene name; time and step are appended
@@ -40,14 +46,15 @@ struct FrameOptions {
   std::optional<std::pair<double, double>> color_range;  // fixed scalar range (default: data)
   double velocity_scale = 0.0;  // U for arrow lengths and psi levels (0: max particle speed);
                                 // psi levels are Ghia's values times U * (longest box side)
-  int glyph_count = 20;         // arrows along the longest side of the domain
+  int glyph_count = 16;         // arrows along the longest side of the domain
   int streamline_seeds = 8;     // seed grid along the longest side (both directions traced)
   int grid_nodes = 0;           // interpolation grid nodes along the longest side
                                 // (0: one per mean particle spacing, clamped to 64..201)
   bool axes = true;             // x/y axes with tick labels around the domain
   double point_scale = 0.0;     // splat diameter in units of the mean particle spacing
-                                // (0: 0.95 when a spacing is >= 8 pixels, so particles read
-                                // as particles; else 1.5, so dense sets read as a field)
+                                // (0: 0.95 when a spacing is >= 8 pixels and no lines are
+                                // drawn over the particles, so particles read as particles;
+                                // else 1.5, so the set reads as a field under the lines)
 };
 
 // Where the time of the last frame went (seconds), for benchmarks and the progress log.

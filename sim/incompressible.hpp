@@ -1,11 +1,18 @@
 // The incompressible schemes' two pressure corrections on the auxiliary mesh (paper sections 3, 4.1).
 // Included by solver.cpp only: the corrector works on the solver's private state.
 //
-// After the Euler predictor (U*, r~ = r^n + dt U*):
+// One step, eqs. (4.1)-(4.2) as written: U^{n+1} = U^n - dt sum_b F_ab - dt grad dP1 and
+// r^{n+1} = r^n + dt U^{n+1} - (dt^2/2) grad dP2 (per unit density), i.e.
+//   U* = U^n + dt (g - sum_b F_ab)                                                     (predictor)
+//   divergence projection (3.4): div((1/rho0) grad dP1) = (1/dt) div U*, at r^n
+//                               U^{n+1} = U* - (dt/rho0) grad dP1                          (3.3)
+//   r~ = r^n + dt U^{n+1}
 //   density correction (3.12):  (1/rho0) div((rho^n/rho0) grad dP2) = (2/dt^2)(1 - rho~/rho0)
 //                               r^{n+1} = r~ - (dt^2/2)(1/rho0) grad dP2                  (3.7)
-//   divergence projection (3.4): div((1/rho0) grad dP1) = (1/dt) div U*
-//                               U^{n+1} = U* - (dt/rho0) grad dP1                          (3.3)
+// The paper's list in section 4.1 names the density correction before the projection, but its
+// eq. (4.2) moves the particles with the projected U^{n+1}; moving them with the unprojected U*
+// lets particles run into walls (the projection's Neumann condition cannot stop the first row in
+// time), so the order of eq. (4.2) is used.
 // Both are solved in scaled form: phi = dt^2/(2 rho0) dP2 gives div(beta grad phi) = 1 - rho~/rho0
 // with beta = rho^n/rho0 and r^{n+1} = r~ - grad phi; psi = (dt/rho0) dP1 gives lap psi = div U*
 // and U^{n+1} = U* - grad psi. The right-hand sides are SPH sums at the cell centres (mirrors
@@ -38,39 +45,65 @@ class IncompressibleCorrector {
 
   const AuxMesh<D>& mesh() const { return mesh_; }
 
-  // Called after the predictor with ps_.u = U*, ps_.r = r~.
-  void apply(double dt) {
+  // Divergence projection, eq. (3.4): called after the predictor with ps_.u = U* and the
+  // neighbourhood built at r^n; leaves U^{n+1} = U* - grad psi and the pressure dP1 in ps_.p.
+  void project(double dt) {
+    auto& ps = s_.ps_;
+    const std::size_t n = ps.size();
+    const double to_pressure = s_.params_.rho0 / dt;
+    // The SPH divergence at the cell centres composed with the interpolated mesh gradient equals
+    // the mesh Laplacian only up to O((k h)^2): each further pass removes most of what the previous
+    // one left (a fixed-point iteration on the same factor).
+    const int passes = std::max(1, s_.params_.projection_passes);
+    pressure_.assign(n, 0.0);
+    for (int pass = 0; pass < passes; ++pass) {
+      s_.refresh_ghost_velocities();  // mirrors of U*
+      mesh_divergence(rhs_);
+      psi_.resize(mesh_.size());
+      projection_.solve(rhs_, psi_);  // lap psi = div U*, psi = (dt/rho0) dP1
+      for (std::size_t a = 0; a < n; ++a) {
+        ps.u[a] -= mesh_.gradient(psi_, ps.r[a]);  // eq. (3.3)
+        pressure_[a] += to_pressure * mesh_.interpolate(psi_, ps.r[a]);
+      }
+    }
+    for (std::size_t a = 0; a < n; ++a) ps.p[a] = pressure_[a];
+  }
+
+  // Density correction, eq. (3.12): called with ps_.r = r~ = r^n + dt U^{n+1}; moves the particles
+  // to r^{n+1} = r~ - (dt^2/2)(1/rho0) grad dP2 (eq. 3.7), i.e. r~ - grad phi.
+  void correct_density() {
+    if (!density_) return;
     auto& ps = s_.ps_;
     const std::size_t n = ps.size();
     const double rho0 = s_.params_.rho0;
-    if (density_) {
-      s_.build_neighbourhood();  // at r~, with the predicted velocities
-      mesh_density(rho_tilde_);
-      rhs_.resize(mesh_.size());
-      beta_.resize(mesh_.size());
-      for (std::size_t c = 0; c < mesh_.size(); ++c) {
-        rhs_[c] = 1.0 - rho_tilde_[c] / rho0;  // eq. (3.12), scaled
-        beta_[c] = rho_n_[c] / rho0;
-      }
-      density_->set_coefficient(beta_, s_.params_.refactor_density_matrix
-                                           ? PoissonSolver<D>::VariableStrategy::Refactor
-                                           : PoissonSolver<D>::VariableStrategy::PreconditionedCG);
-      phi_.resize(mesh_.size());
-      density_->solve(rhs_, phi_);
-      for (std::size_t a = 0; a < n; ++a) ps.r[a] -= mesh_.gradient(phi_, ps.r[a]);  // eq. (3.7)
-      s_.wrap_periodic();
-      s_.neighbourhood_current_ = false;
+    s_.build_neighbourhood();  // at r~
+    mesh_density(rho_tilde_);
+    rhs_.resize(mesh_.size());
+    beta_.resize(mesh_.size());
+    for (std::size_t c = 0; c < mesh_.size(); ++c) {
+      rhs_[c] = 1.0 - rho_tilde_[c] / rho0;  // eq. (3.12), scaled
+      beta_[c] = rho_n_[c] / rho0;
     }
-    s_.build_neighbourhood();  // at r^{n+1}, with U*
-    mesh_divergence(rhs_);
-    psi_.resize(mesh_.size());
-    projection_.solve(rhs_, psi_);  // eq. (3.4), scaled
-    const double to_pressure = rho0 / dt;
-    for (std::size_t a = 0; a < n; ++a) {
-      ps.u[a] -= mesh_.gradient(psi_, ps.r[a]);  // eq. (3.3)
-      ps.p[a] = to_pressure * mesh_.interpolate(psi_, ps.r[a]);
-    }
-    s_.refresh_ghost_velocities();
+    density_->set_coefficient(beta_, s_.params_.refactor_density_matrix
+                                         ? PoissonSolver<D>::VariableStrategy::Refactor
+                                         : PoissonSolver<D>::VariableStrategy::PreconditionedCG);
+    phi_.resize(mesh_.size());
+    density_->solve(rhs_, phi_);
+    for (std::size_t a = 0; a < n; ++a) ps.r[a] -= mesh_.gradient(phi_, ps.r[a]);  // eq. (3.7)
+    s_.wrap_periodic();
+    s_.neighbourhood_current_ = false;
+  }
+
+  int numeric_factorisations() const {
+    return projection_.numeric_factorisations() + (density_ ? density_->numeric_factorisations() : 0);
+  }
+
+  double mesh_divergence_rms() {
+    std::vector<double> div;
+    mesh_divergence(div);
+    double sum = 0;
+    for (double d : div) sum += d * d;
+    return std::sqrt(sum / static_cast<double>(div.size()));
   }
 
   // Density at the cell centres from the current particle positions (the solver's neighbourhood
@@ -110,17 +143,20 @@ class IncompressibleCorrector {
 
   // SPH divergence at the cell centres: sum_b V_b (U_b - U_c) . grad W(x_c - r_b), with U_c the
   // Shepard interpolant at the centre (the difference form makes it exact for a uniform field even
-  // where the kernel sum is incomplete).
-  void mesh_divergence(std::vector<double>& out) const {
+  // where the kernel sum is incomplete). The mirrors carry the impermeable-wall extension of the
+  // velocity (normal component reversed, tangential kept), not the no-slip one: the no-slip mirror
+  // reverses the tangential velocity too, which would add a spurious -d(u_t)/dt next to walls.
+  void mesh_divergence(std::vector<double>& out) {
     out.assign(mesh_.size(), 0.0);
     const auto& w = s_.kernel_;
+    s_.impermeable_velocities(u_div_);
     for (std::size_t c = 0; c < mesh_.size(); ++c) {
       const Vec<D> xc = mesh_.centre(c);
       Vec<D> num = Vec<D>::Zero();
       double den = 0;
       s_.cells_.for_each_near(s_.ext_r_, xc, w.support(), [&](int b, const Vec<D>&, double r) {
         const double vw = s_.ext_m_[b] / s_.ext_rho_[b] * w.value(r);
-        num += vw * s_.ext_u_[b];
+        num += vw * u_div_[b];
         den += vw;
       });
       if (den <= 0) continue;
@@ -128,7 +164,7 @@ class IncompressibleCorrector {
       double div = 0;
       s_.cells_.for_each_near(s_.ext_r_, xc, w.support(), [&](int b, const Vec<D>& rxb, double r) {
         // grad_x W(x - r_b) = -grad_b W
-        div += s_.ext_m_[b] / s_.ext_rho_[b] * (s_.ext_u_[b] - uc).dot(w.gradient(rxb, r));
+        div += s_.ext_m_[b] / s_.ext_rho_[b] * (u_div_[b] - uc).dot(w.gradient(rxb, r));
       });
       out[c] = div;
     }
@@ -138,7 +174,8 @@ class IncompressibleCorrector {
   AuxMesh<D> mesh_;
   PoissonSolver<D> projection_;
   std::unique_ptr<PoissonSolver<D>> density_;
-  std::vector<double> rho_n_, rho_tilde_, rhs_, beta_, phi_, psi_;
+  std::vector<double> rho_n_, rho_tilde_, rhs_, beta_, phi_, psi_, pressure_;
+  std::vector<Vec<D>> u_div_;
 };
 
 }  // namespace sph

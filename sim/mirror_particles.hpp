@@ -24,6 +24,10 @@ struct GhostSet {
   std::vector<Vec<D>> r;             // ghost position
   std::vector<Vec<D>> sign;          // u_ghost = sign .* u_source + offset
   std::vector<Vec<D>> offset;
+  // -1 on every axis the ghost is mirrored across (+1 for periodic copies): the transform of a
+  // field that has no wall condition of its own, only impermeability (the velocity seen by a
+  // divergence: normal component odd, tangential components even across the wall).
+  std::vector<Vec<D>> flip;
 
   std::size_t size() const { return source.size(); }
   void clear() {
@@ -31,6 +35,10 @@ struct GhostSet {
     r.clear();
     sign.clear();
     offset.clear();
+    flip.clear();
+  }
+  Vec<D> impermeable_velocity(std::size_t g, const Vec<D>& u_source) const {
+    return flip[g].cwiseProduct(u_source);
   }
   Vec<D> velocity(std::size_t g, const Vec<D>& u_source) const {
     return sign[g].cwiseProduct(u_source) + offset[g];
@@ -84,7 +92,11 @@ void build_ghosts(const std::vector<Vec<D>>& r, const Box<D>& domain, const Side
       const std::int32_t src = real ? static_cast<std::int32_t>(i) : out.source[g];
       const Vec<D> s_g = real ? Vec<D>::Ones() : out.sign[g];
       const Vec<D> o_g = real ? Vec<D>::Zero() : out.offset[g];
+      const Vec<D> f_g = real ? Vec<D>::Ones() : out.flip[g];
       auto add = [&](const Vec<D>& xn, const SideTransform<D>& t) {
+        Vec<D> f = f_g;
+        if (!periodic) f[k] = -f[k];
+        out.flip.push_back(f);
         out.source.push_back(src);
         out.r.push_back(xn);
         out.sign.push_back(t.sign.cwiseProduct(s_g));

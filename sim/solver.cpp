@@ -99,6 +99,15 @@ void Solver<D>::refresh_ghost_velocities() {
 }
 
 template <int D>
+void Solver<D>::impermeable_velocities(std::vector<Vec<D>>& out) const {
+  const std::size_t n = ps_.size();
+  out.resize(n + ghosts_.size());
+  std::copy(ps_.u.begin(), ps_.u.end(), out.begin());
+  for (std::size_t g = 0; g < ghosts_.size(); ++g)
+    out[n + g] = ghosts_.impermeable_velocity(g, ps_.u[ghosts_.source[g]]);
+}
+
+template <int D>
 void Solver<D>::compute_density() {
   const std::size_t n = ps_.size();
   const bool nd = params_.number_density;
@@ -179,20 +188,42 @@ void Solver<D>::wrap_periodic() {
 }
 
 template <int D>
+void Solver<D>::reflect_at_walls() {
+  // A particle that ended a step slightly behind a wall (less than h, a first-order step grazing
+  // the wall; the corrections' zero normal gradient does not push the first row off it) is
+  // reflected back with its normal velocity reversed about the wall's. A particle further behind
+  // is left there for the blow-up check.
+  const double reach = params_.h;
+  for (std::size_t a = 0; a < ps_.size(); ++a)
+    for (int k = 0; k < D; ++k)
+      for (int s = 0; s < 2; ++s) {
+        const auto& side = params_.sides[k][s];
+        if (!is_wall(side.kind)) continue;
+        const double w = s ? params_.domain.hi[k] : params_.domain.lo[k];
+        const double behind = s ? ps_.r[a][k] - w : w - ps_.r[a][k];
+        if (behind > 0 && behind < reach) {
+          ps_.r[a][k] = 2.0 * w - ps_.r[a][k];
+          ps_.u[a][k] = 2.0 * side.velocity[k] - ps_.u[a][k];
+          ++wall_reflections_;
+        }
+      }
+}
+
+template <int D>
 void Solver<D>::step(double dt) {
   const std::size_t n = ps_.size();
   // Right-hand sides at r^n: forces F_ab and body force, eq. (2.9).
   compute_accelerations();
-  // First-order Euler, eqs. (4.1)-(4.2): U* = U^n + dt (g - sum_b F_ab); r~ = r^n + dt U*.
-  for (std::size_t a = 0; a < n; ++a) {
-    ps_.u[a] += dt * acc_[a];
-    ps_.r[a] += dt * ps_.u[a];
-  }
+  // First-order Euler, eqs. (4.1)-(4.2): U* = U^n + dt (g - sum_b F_ab); for the incompressible
+  // schemes the projection (3.4) then gives U^{n+1}; positions move with U^{n+1}; the density
+  // correction (3.12) then moves them to r^{n+1}.
+  for (std::size_t a = 0; a < n; ++a) ps_.u[a] += dt * acc_[a];
+  if (corrector_) corrector_->project(dt);
+  for (std::size_t a = 0; a < n; ++a) ps_.r[a] += dt * ps_.u[a];
   wrap_periodic();
   neighbourhood_current_ = false;
-  // The incompressible corrections on the auxiliary mesh: positions by (3.12), then velocities
-  // by (3.4); wcsph has none.
-  if (corrector_) corrector_->apply(dt);
+  if (corrector_) corrector_->correct_density();
+  reflect_at_walls();
   time_ += dt;
   ++step_;
   last_dt_ = dt;
@@ -267,10 +298,12 @@ void Solver<D>::compute_diagnostics() {
   double var = 0;
   for (std::size_t a = 0; a < n; ++a) var += (ps_.rho[a] - mean) * (ps_.rho[a] - mean);
   d.density_rms = std::sqrt(var / static_cast<double>(std::max<std::size_t>(n, 1))) / params_.rho0;
-  // Velocity divergence of the current state: (1/rho_a) sum_b m_b U_ba . grad_a W_ab.
+  // Velocity divergence of the current state: (1/rho_a) sum_b m_b U_ba . grad_a W_ab, with the
+  // impermeable-wall velocities of the mirrors (see IncompressibleCorrector::mesh_divergence).
   div_.assign(n, 0.0);
+  impermeable_velocities(u_work_);
   cells_.for_each_pair(ext_r_, n, kernel_.support(), [&](int a, int b, const Vec<D>& rab, double r) {
-    const double s = -(ext_u_[a] - ext_u_[b]).dot(kernel_.gradient(rab, r));
+    const double s = -(u_work_[a] - u_work_[b]).dot(kernel_.gradient(rab, r));
     div_[a] += ext_m_[b] * s;
     if (static_cast<std::size_t>(b) < n) div_[b] += ext_m_[a] * s;
   });
@@ -282,6 +315,38 @@ void Solver<D>::compute_diagnostics() {
   d.divergence_rms = std::sqrt(dsum / static_cast<double>(std::max<std::size_t>(n, 1)));
   if (corrector_) d.mesh_density_rms = corrector_->mesh_density_rms();
   diag_ = d;
+}
+
+template <int D>
+void Solver<D>::apply_projection(double dt) {
+  if (!corrector_) throw std::logic_error("apply_projection: not an incompressible scheme");
+  if (!neighbourhood_current_) build_neighbourhood();
+  corrector_->project(dt);
+  refresh_ghost_velocities();
+  compute_diagnostics();
+}
+
+template <int D>
+void Solver<D>::apply_density_correction() {
+  if (!corrector_) throw std::logic_error("apply_density_correction: not an incompressible scheme");
+  corrector_->correct_density();
+  reflect_at_walls();
+  build_neighbourhood();
+  compute_density();
+  compute_pressure();
+  compute_diagnostics();
+}
+
+template <int D>
+int Solver<D>::poisson_factorisations() const {
+  return corrector_ ? corrector_->numeric_factorisations() : 0;
+}
+
+template <int D>
+double Solver<D>::mesh_divergence_rms() {
+  if (!corrector_) throw std::logic_error("mesh_divergence_rms: not an incompressible scheme");
+  if (!neighbourhood_current_) build_neighbourhood();
+  return corrector_->mesh_divergence_rms();
 }
 
 template <int D>

@@ -52,6 +52,7 @@ struct SolverParams {
   double max_speed = 0.0;        // a speed above this is a blow-up (0: automatic)
 
   double aux_spacing = 0.0;      // auxiliary mesh spacing (incompressible schemes)
+  int projection_passes = 1;     // passes of the projection (3.4) per step (fixed-point iteration)
   bool refactor_density_matrix = false;  // (3.12): refactor per step instead of PCG with fixed factor
 };
 
@@ -114,6 +115,19 @@ class Solver {
   // The time step the next step() will take.
   double next_dt() const;
   const CubicSpline<D>& kernel() const { return kernel_; }
+  // Particles reflected back into the domain after grazing a wall, since the start.
+  long wall_reflections() const { return wall_reflections_; }
+
+  // The corrections applied once to the current state, outside a step (for tests and tools):
+  // the divergence projection (3.4) of the velocities with time step dt, and the density
+  // correction (3.12) of the positions. Incompressible schemes only.
+  void apply_projection(double dt);
+  void apply_density_correction();
+  // RMS of the SPH velocity divergence at the auxiliary-mesh cell centres (incompressible schemes).
+  double mesh_divergence_rms();
+  // Numeric factorisations done so far by the Poisson solvers of the corrections (one per solver
+  // and run when the factors are reused).
+  int poisson_factorisations() const;
 
   // Number of real-particle neighbours within the support, per particle (for `sph check`).
   std::vector<int> neighbour_counts();
@@ -126,10 +140,13 @@ class Solver {
  private:
   void build_neighbourhood();       // ghosts, extended arrays and cell list at the current ps_.r
   void refresh_ghost_velocities();  // ghost u from the real u
+  // Reals' velocities followed by the ghosts' impermeable-wall velocities (for divergences).
+  void impermeable_velocities(std::vector<Vec<D>>& out) const;
   void compute_density();
   void compute_pressure();
   void compute_accelerations();
   void wrap_periodic();
+  void reflect_at_walls();
   void check_blow_up(double dt);
   void compute_diagnostics();
 
@@ -148,9 +165,11 @@ class Solver {
   Box<D> cell_bounds_;
   CellList<D> cells_;
   bool neighbourhood_current_ = false;
+  long wall_reflections_ = 0;
 
   std::vector<Vec<D>> acc_;
   std::vector<double> div_, sum_;
+  std::vector<Vec<D>> u_work_;
 
   std::unique_ptr<IncompressibleCorrector<D>> corrector_;
   friend class IncompressibleCorrector<D>;

@@ -1,0 +1,33 @@
+// `sph render OUT_DIR`: re-renders the saved .vtu output of a run as PNG frames.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "io/config.hpp"
+#include "render/render.hpp"
+
+namespace sph::app {
+
+struct RenderCommandOptions {
+  std::filesystem::path out_dir;                    // a run's output folder (case.toml, *.vtu)
+  std::optional<std::filesystem::path> frames_dir;  // default: out_dir/frames
+  long every = 1;                                   // every Nth saved output (the last always)
+  std::vector<std::string> overrides;  // render.* keys on top of out_dir/case.toml (--set, flags)
+  bool quiet = false;
+};
+
+// Renders frames/frame_<step>.png for the outputs listed in out_dir/particles.pvd (or, without a
+// .pvd, for every out_dir/particles_*.vtu in step order). Returns an ExitStatus (run.hpp): kOk;
+// kBadInput with one "sph: error: ..." line for a missing folder, case.toml or .vtu file, a
+// corrupt .vtu, a 1-D or 3-D output (frames are 2-D only) or a bad override; kInternalError when
+// the off-screen context fails.
+int render_output(const RenderCommandOptions& options);
+
+// The renderer's options from the render.* keys of a resolved case, h = smoothing length of the
+// grid interpolation. Same mapping as the run loop's (app/run.cpp, frame_options); to be shared.
+render::FrameOptions frame_options_from_case(const io::Config& cfg, double h);
+
+}  // namespace sph::app
