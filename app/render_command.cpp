@@ -73,10 +73,10 @@ std::vector<fs::path> list_outputs(const fs::path& dir) {
   }
   if (ec) throw CommandError(fmt::format("cannot list '{}': {}", dir.string(), ec.message()));
   if (files.empty()) {
-    throw CommandError(fmt::format(
-        "no particles.pvd and no particles_*.vtu files in '{}' (was it written with "
-        "output.vtu = false?)",
-        dir.string()));
+    throw CommandError(
+        fmt::format("no particles.pvd and no particles_*.vtu files in '{}' (was it written with "
+                    "output.vtu = false?)",
+                    dir.string()));
   }
   std::sort(files.begin(), files.end());
   return files;
@@ -99,8 +99,8 @@ struct ViewData {
 ViewData to_view_data(const io::VtuData& d, const fs::path& file) {
   const std::size_t n = d.x.size();
   if (d.y.size() != n || d.ux.size() != n || d.uy.size() != n) {
-    throw CommandError(fmt::format("cannot read '{}': positions and velocities differ in length",
-                                   file.string()));
+    throw CommandError(
+        fmt::format("cannot read '{}': positions and velocities differ in length", file.string()));
   }
   ViewData v;
   v.r.resize(n);
@@ -124,7 +124,8 @@ int render_impl(const RenderCommandOptions& o) {
   std::error_code ec;
   const fs::path& dir = o.out_dir;
   if (!fs::exists(dir, ec)) throw CommandError(fmt::format("'{}': no such folder", dir.string()));
-  if (!fs::is_directory(dir, ec)) throw CommandError(fmt::format("'{}' is not a folder", dir.string()));
+  if (!fs::is_directory(dir, ec))
+    throw CommandError(fmt::format("'{}' is not a folder", dir.string()));
   const fs::path case_file = dir / "case.toml";
   if (!fs::exists(case_file, ec)) {
     throw CommandError(fmt::format(
@@ -134,8 +135,8 @@ int render_impl(const RenderCommandOptions& o) {
   const io::Config cfg = io::Config::load(case_file, cases::case_schema(), o.overrides);
   const auto dimension = cfg.get_int("case.dimension");
   if (dimension != 2) {
-    throw CommandError(fmt::format(
-        "'{}' holds a {}-D run; frames are rendered for 2-D scenes only", dir.string(), dimension));
+    throw CommandError(fmt::format("'{}' holds a {}-D run; frames are rendered for 2-D scenes only",
+                                   dir.string(), dimension));
   }
   if (o.every < 1) throw CommandError(fmt::format("--every must be >= 1, got {}", o.every));
 
@@ -170,7 +171,8 @@ int render_impl(const RenderCommandOptions& o) {
     const ViewData v = to_view_data(data, file);
     const fs::path png = frames / fmt::format("frame_{:06d}.png", v.step);
     const auto t0 = Clock::now();
-    if (!renderer) renderer = std::make_unique<render::FrameRenderer>(frame_options_from_case(cfg, h));
+    if (!renderer)
+      renderer = std::make_unique<render::FrameRenderer>(frame_options_from_case(cfg, h));
     renderer->render(v.view(domain), png);
     render_seconds += seconds_since(t0);
     if (!o.quiet) {

@@ -328,8 +328,12 @@ int check_dim(const io::Config& cfg) {
   CellList<D> cl;
   Box<D> b = scene.params.domain;
   cl.build(ps.r, b, 2 * scene.params.h);
-  cl.for_each_pair(ps.r, ps.size(), tiny, [&](int, int, const Vec<D>&, double) { ++overlaps; });
-  fmt::print("particles outside the domain: {}; overlapping pairs (closer than 1e-3 dx): {}\n", outside, overlaps);
+  std::vector<char> overlapping(ps.size(), 0);
+  cl.for_each_pair(ps.r, ps.size(), tiny, [&](int a, int b, const Vec<D>&, double) {
+    overlapping[a] = overlapping[b] = 1;
+  });
+  for (char o : overlapping) overlaps += o;
+  fmt::print("particles outside the domain: {}; overlapping particles (closer than 1e-3 dx to another): {}\n", outside, overlaps);
   if (outside > 0 || overlaps > 0) {
     error(fmt::format("{}: the initial particles are not valid", cfg.origin()));
     return kBadInput;

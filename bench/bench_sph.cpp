@@ -166,9 +166,9 @@ T& cached(Key... key) {
 }
 
 void per_particle(benchmark::State& state, std::size_t n) {
-  state.counters["per_particle"] = benchmark::Counter(
-      static_cast<double>(n),
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["per_particle"] =
+      benchmark::Counter(static_cast<double>(n), benchmark::Counter::kIsIterationInvariantRate |
+                                                     benchmark::Counter::kInvert);
   state.counters["particles"] = static_cast<double>(n);
 }
 // (Every benchmark has the same counters, as the CSV reporter requires; other facts go to labels.)
@@ -210,9 +210,9 @@ void BM_MomentumSum(benchmark::State& state) {
   for (auto _ : state) {
     std::fill(acc.begin(), acc.end(), Vec<2>::Zero());
     std::fill(div.begin(), div.end(), 0.0);
-    f.cells.for_each_pair(f.x, f.n_real, f.w.support(),
-                          sph::MomentumSum<2>{f.w, f.u, f.m, f.rho, f.p, f.mu, acc, div, f.n_real,
-                                              eta2, true});
+    f.cells.for_each_pair(
+        f.x, f.n_real, f.w.support(),
+        sph::MomentumSum<2>{f.w, f.u, f.m, f.rho, f.p, f.mu, acc, div, f.n_real, eta2, true});
     benchmark::DoNotOptimize(acc.data());
     benchmark::DoNotOptimize(div.data());
     benchmark::ClobberMemory();
@@ -236,8 +236,9 @@ void BM_MeshDensity(benchmark::State& state) {
   for (auto _ : state) {
     for (std::size_t c = 0; c < f.mesh.size(); ++c) {
       double sum = 0;
-      pf.cells.for_each_near(pf.x, f.mesh.centre(c), pf.w.support(),
-                             [&](int b, const Vec<2>&, double r) { sum += pf.m[b] * pf.w.value(r); });
+      pf.cells.for_each_near(
+          pf.x, f.mesh.centre(c), pf.w.support(),
+          [&](int b, const Vec<2>&, double r) { sum += pf.m[b] * pf.w.value(r); });
       out[c] = sum;
     }
     benchmark::DoNotOptimize(out.data());
@@ -309,8 +310,10 @@ std::vector<double> random_field(std::size_t size, double lo, double hi, unsigne
 // One solver per (N, use): the back-substitution and the PCG benchmarks do not share factors.
 struct PoissonFixture {
   PoissonFixture(int n, bool /*pcg*/)
-      : mesh(Box<2>{Vec<2>::Zero(), Vec<2>::Ones()}, 1.0 / n, {false, false}), solver(mesh),
-        q(random_field(mesh.size(), -1.0, 1.0, 1)), phi(mesh.size()) {
+      : mesh(Box<2>{Vec<2>::Zero(), Vec<2>::Ones()}, 1.0 / n, {false, false}),
+        solver(mesh),
+        q(random_field(mesh.size(), -1.0, 1.0, 1)),
+        phi(mesh.size()) {
     solver.set_constant_coefficient(1.0);
   }
   AuxMesh<2> mesh;
@@ -344,8 +347,8 @@ void BM_PoissonPcg(benchmark::State& state) {
     iterations += f.solver.last_iterations();
   }
   per_particle(state, f.mesh.size());
-  const double its = iterations / static_cast<double>(std::max<benchmark::IterationCount>(
-                                      state.iterations(), 1));
+  const double its =
+      iterations / static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1));
   state.SetLabel("cg_iterations=" + std::to_string(its));
 }
 

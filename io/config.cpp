@@ -180,14 +180,18 @@ std::size_t max_typo(const std::string& s) { return s.size() <= 4 ? 1 : (s.size(
 std::string closest(const std::string& word, const std::vector<std::string>& candidates) {
   std::string best;
   std::size_t best_d = std::numeric_limits<std::size_t>::max();
+  const std::size_t limit = max_typo(word);
   for (const auto& c : candidates) {
+    // The distance is at least the difference in length: skip hopeless candidates (keeps a long
+    // unknown key from costing length x length work per candidate).
+    if (std::max(word.size(), c.size()) - std::min(word.size(), c.size()) > limit) continue;
     const std::size_t d = edit_distance(word, c);
     if (d < best_d) {
       best_d = d;
       best = c;
     }
   }
-  return best_d <= max_typo(word) ? best : std::string();
+  return best_d <= limit ? best : std::string();
 }
 
 // The range as text: "> 0", ">= 0 and <= 1". Empty when unbounded.
@@ -551,9 +555,14 @@ class Loader {
       // The same (or nearly the same) key name under another section: "time.viscosity".
       const std::string leaf = leaf_of(path);
       std::size_t best_d = std::numeric_limits<std::size_t>::max();
+      const std::size_t limit = leaf.size() <= 4 ? 0 : 1;
       for (const auto& k : schema_.keys()) {
-        const std::size_t d = edit_distance(leaf, leaf_of(k.path));
-        if (d < best_d && d <= (leaf.size() <= 4 ? 0 : 1)) {
+        const std::string other = leaf_of(k.path);
+        if (std::max(leaf.size(), other.size()) - std::min(leaf.size(), other.size()) > limit) {
+          continue;
+        }
+        const std::size_t d = edit_distance(leaf, other);
+        if (d < best_d && d <= limit) {
           best_d = d;
           best = k.path;
         }

@@ -16,8 +16,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "render/context.hpp"
+#include "render/field.hpp"
 #include "render/image.hpp"
 #include "render/render.hpp"
 
@@ -31,6 +36,102 @@ void style(vtkTextProperty* p, int size, bool bold) {
   p->SetColor(0.0, 0.0, 0.0);
   p->SetBold(bold);
   p->SetShadow(false);
+}
+
+struct Range {
+  double lo = 0.0, hi = 1.0;
+};
+
+// Data range of x (axis 0) or y (axis 1) over all series, finite values only (positive ones for a
+// log axis), in log10 for a log axis.
+Range data_range(const ChartSpec& spec, int axis, bool log) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const Series& s : spec.series) {
+    for (double v : axis == 0 ? s.x : s.y) {
+      if (!std::isfinite(v) || (log && !(v > 0.0))) continue;
+      const double t = log ? std::log10(v) : v;
+      lo = std::min(lo, t);
+      hi = std::max(hi, t);
+    }
+  }
+  if (!(lo <= hi)) return {};
+  if (!(hi > lo)) {
+    const double pad = std::max(std::abs(lo) * 0.05, 1e-12);
+    return {lo - pad, hi + pad};
+  }
+  return {lo, hi};
+}
+
+// The range widened to whole steps of about `count` intervals.
+Range widened(Range r, int count) {
+  const double step = nice_step(r.hi - r.lo, count);
+  return {std::floor(r.lo / step + 1e-9) * step, std::ceil(r.hi / step - 1e-9) * step};
+}
+
+// A linear axis over r with round ticks, about `count` intervals, labels with just the decimals
+// the step needs.
+void nice_linear_axis(vtkAxis* a, Range r, int count) {
+  const double step = nice_step(r.hi - r.lo, count);
+  a->SetBehavior(vtkAxis::FIXED);
+  a->SetRange(r.lo, r.hi);
+  vtkNew<vtkDoubleArray> ticks;
+  for (double t = std::ceil(r.lo / step - 1e-9) * step; t <= r.hi + 1e-9 * step; t += step) {
+    ticks->InsertNextValue(std::abs(t) < 1e-9 * step ? 0.0 : t);
+  }
+  a->SetCustomTickPositions(ticks);
+  a->SetNotation(vtkAxis::FIXED_NOTATION);
+  a->SetPrecision(tick_decimals(step));
+}
+
+// The legend's corner: the requested one if no data run under it, else the one with the least
+// data under it. The legend box is estimated from its labels, as fractions of the plot area.
+std::string legend_corner(const ChartSpec& spec, Range xr, Range yr) {
+  const int fs = std::max(10, spec.height / 45);
+  std::size_t longest = 0;
+  for (const Series& s : spec.series) longest = std::max(longest, s.label.size());
+  const double wf =
+      std::min(0.6, (0.55 * fs * static_cast<double>(longest) + 50.0) / (0.85 * spec.width));
+  const double hf = std::min(
+      0.6, (1.4 * fs * static_cast<double>(spec.series.size()) + 16.0) / (0.80 * spec.height));
+  auto frac = [](double v, Range r, bool log) {
+    const double t = log ? std::log10(v) : v;
+    return (t - r.lo) / (r.hi - r.lo);
+  };
+  auto under = [&](const std::string& corner) {
+    const bool right = corner.ends_with("right"), top = corner.starts_with("top");
+    std::size_t n = 0;
+    auto count = [&](double x, double y) {
+      const double fx = frac(x, xr, spec.log_x), fy = frac(y, yr, spec.log_y);
+      if (!std::isfinite(fx) || !std::isfinite(fy)) return;
+      const bool in_x = right ? fx >= 1.0 - wf : fx <= wf;
+      const bool in_y = top ? fy >= 1.0 - hf : fy <= hf;
+      n += in_x && in_y;
+    };
+    for (const Series& s : spec.series) {
+      for (std::size_t i = 0; i < s.x.size(); ++i) {
+        count(s.x[i], s.y[i]);
+        if (s.style != Series::Style::Points && i + 1 < s.x.size()) {
+          for (int k = 1; k < 8; ++k) {  // along the segment to the next point
+            const double t = k / 8.0;
+            count(s.x[i] + t * (s.x[i + 1] - s.x[i]), s.y[i] + t * (s.y[i + 1] - s.y[i]));
+          }
+        }
+      }
+    }
+    return n;
+  };
+  std::vector<std::string> order{spec.legend_position};
+  for (const char* c : {"top-right", "top-left", "bottom-right", "bottom-left"}) {
+    if (c != spec.legend_position) order.emplace_back(c);
+  }
+  std::string best = order.front();
+  std::size_t least = under(best);
+  for (const std::string& c : order) {
+    if (least == 0) break;
+    const std::size_t n = under(c);
+    if (n < least) least = n, best = c;
+  }
+  return best;
 }
 
 }  // namespace
@@ -54,15 +155,25 @@ void write_chart(const ChartSpec& spec, const std::filesystem::path& png, Backen
     const int fs = std::max(10, spec.height / 45);
     chart->SetTitle(spec.title);
     style(chart->GetTitleProperties(), fs + 4, true);
+    // Room above the title and right of the last x label.
+    chart->SetAutoSize(false);
+    chart->SetSize(vtkRectf(0.0f, 0.0f, static_cast<float>(spec.width) * 0.975f,
+                            static_cast<float>(spec.height) - std::max(8.0f, spec.height * 0.02f)));
     chart->SetShowLegend(true);
-    const std::string& where = spec.legend_position;
-    if (where != "top-right" && where != "top-left" && where != "bottom-right" &&
-        where != "bottom-left") {
+    if (spec.legend_position != "top-right" && spec.legend_position != "top-left" &&
+        spec.legend_position != "bottom-right" && spec.legend_position != "bottom-left") {
       throw RenderError(
           "sph::render: legend_position must be top-left, top-right, bottom-left or "
           "bottom-right, not '" +
-          where + "'");
+          spec.legend_position + "'");
     }
+    // Final axis ranges (log axes in log10, as VTK picks them: the data range).
+    Range xr = data_range(spec, 0, spec.log_x), yr = data_range(spec, 1, spec.log_y);
+    if (!spec.log_x)
+      xr = spec.x_range ? Range{spec.x_range->first, spec.x_range->second} : widened(xr, 8);
+    if (!spec.log_y)
+      yr = spec.y_range ? Range{spec.y_range->first, spec.y_range->second} : widened(yr, 6);
+    const std::string where = legend_corner(spec, xr, yr);
     chart->GetLegend()->SetHorizontalAlignment(where.ends_with("left") ? vtkChartLegend::LEFT
                                                                        : vtkChartLegend::RIGHT);
     chart->GetLegend()->SetVerticalAlignment(where.starts_with("top") ? vtkChartLegend::TOP
@@ -101,22 +212,16 @@ void write_chart(const ChartSpec& spec, const std::filesystem::path& png, Backen
       }
       ya->SetLogScale(true);
     }
-    if (spec.x_range) {
+    if (spec.x_range && spec.log_x) {
       xa->SetBehavior(vtkAxis::FIXED);
-      if (spec.log_x) {
-        xa->SetUnscaledRange(spec.x_range->first, spec.x_range->second);
-      } else {
-        xa->SetRange(spec.x_range->first, spec.x_range->second);
-      }
+      xa->SetUnscaledRange(spec.x_range->first, spec.x_range->second);
     }
-    if (spec.y_range) {
+    if (spec.y_range && spec.log_y) {
       ya->SetBehavior(vtkAxis::FIXED);
-      if (spec.log_y) {
-        ya->SetUnscaledRange(spec.y_range->first, spec.y_range->second);
-      } else {
-        ya->SetRange(spec.y_range->first, spec.y_range->second);
-      }
+      ya->SetUnscaledRange(spec.y_range->first, spec.y_range->second);
     }
+    if (!spec.log_x) nice_linear_axis(xa, xr, 8);
+    if (!spec.log_y) nice_linear_axis(ya, yr, 6);
 
     // A palette that prints well and stays apart in grey scale (Tableau 10).
     static const unsigned char palette[][3] = {

@@ -177,6 +177,23 @@ std::vector<double> StreamFunctionSolver::solve(const Grid2& g, const std::vecto
   return psi;
 }
 
+double nice_step(double range, int count) {
+  const double raw = range / std::max(1, count);
+  if (!(raw > 0.0) || !std::isfinite(raw)) return 1.0;
+  const double p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 2.5, 5.0}) {
+    if (raw <= m * p * (1.0 + 1e-9)) return m * p;
+  }
+  return 10.0 * p;
+}
+
+int tick_decimals(double step) {
+  int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
+  const double scaled = step * std::pow(10.0, decimals);
+  if (std::abs(scaled - std::round(scaled)) > 1e-6) ++decimals;  // 2.5, 0.25, ...
+  return std::min(decimals, 6);
+}
+
 PsiLevels stream_function_levels(double psi_min, double psi_max, double scale) {
   // Ghia et al. (1982), Table III: contour values for the primary and the secondary vortices.
   static const double kMain[] = {1e-10, 1e-7, 1e-5, 1e-4, 0.01,  0.03,  0.05,

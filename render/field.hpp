@@ -82,4 +82,9 @@ struct PsiLevels {
 };
 PsiLevels stream_function_levels(double psi_min, double psi_max, double scale);
 
+// A "nice" tick step (1, 2, 2.5 or 5 times a power of ten) giving about `count` intervals over
+// `range` (> 0), and the decimals that print its multiples exactly (0.25 -> 2, 20 -> 0).
+double nice_step(double range, int count);
+int tick_decimals(double step);
+
 }  // namespace sph::render

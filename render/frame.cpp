@@ -90,23 +90,10 @@ vtkSmartPointer<vtkActor> line_actor(vtkAlgorithmOutput* port, const detail::Rgb
   return actor;
 }
 
-// A "nice" tick step (1, 2, 2.5 or 5 times a power of ten) giving about `count` intervals.
-double nice_step(double range, int count) {
-  const double raw = range / std::max(1, count);
-  const double p = std::pow(10.0, std::floor(std::log10(raw)));
-  for (double m : {1.0, 2.0, 2.5, 5.0}) {
-    if (raw <= m * p * (1.0 + 1e-9)) return m * p;
-  }
-  return 10.0 * p;
-}
-
 // printf format with just enough decimals for multiples of `step`.
 std::string tick_format(double step, double largest) {
   if (largest >= 1e5 || largest < 1e-3) return "%.3g";
-  int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
-  const double scaled = step * std::pow(10.0, decimals);
-  if (std::abs(scaled - std::round(scaled)) > 1e-6) ++decimals;  // 2.5, 0.25, ...
-  return "%." + std::to_string(std::min(decimals, 6)) + "f";
+  return "%." + std::to_string(tick_decimals(step)) + "f";
 }
 
 // A flat arrow pointing along +x, length 1, centred on the origin: one polygon that is
@@ -379,8 +366,7 @@ struct FrameRenderer::Impl {
       }
       bar->SetCustomLabels(ticks);
       bar->SetUseCustomLabels(ticks->GetNumberOfTuples() >= 2);
-      bar->SetLabelFormat(
-          tick_format(step, std::max(std::abs(lo), std::abs(hi))).c_str());
+      bar->SetLabelFormat(tick_format(step, std::max(std::abs(lo), std::abs(hi))).c_str());
       detail::fill_continuous(lut, map, lo, hi);
       bar_title->SetInput(by == "speed" ? "speed |u|" : by.c_str());
       bar->SetVisibility(true);
@@ -672,8 +658,8 @@ struct FrameRenderer::Impl {
         glyph->SetScaleFactor(factor);
         glyph->Update();
         // A black arrow over a white outline (its halo), as the contour lines.
-        auto actor = line_actor(glyph->GetOutputPort(), fill ? detail::Rgb{0.0, 0.0, 0.0}
-                                                             : detail::Rgb{1.0, 1.0, 1.0},
+        auto actor = line_actor(glyph->GetOutputPort(),
+                                fill ? detail::Rgb{0.0, 0.0, 0.0} : detail::Rgb{1.0, 1.0, 1.0},
                                 std::max(1.0, 1.5 * opt.height / 1024.0));
         if (fill) actor->SetPosition(0.0, 0.0, 0.001 * l);
         scene->AddActor(actor);

@@ -63,6 +63,8 @@ class CellList {
 
   // Calls f(a, b, rab, r) once for every pair a != b with |x_a - x_b| < cutoff, where at least one of
   // the two is real (index < n_real); a is always a real particle, rab = x_a - x_b, r = |rab|.
+  // f is called from several OpenMP threads at once, never for two pairs sharing a particle at the
+  // same time; it may write to the entries of a and b only.
   template <class F>
   void for_each_pair(const std::vector<Vec<D>>& x, std::size_t n_real, double cutoff,
                      F&& f) const {
@@ -78,29 +80,42 @@ class CellList {
       if (r2 >= cut2) return;
       f(i, j, rab, std::sqrt(r2));
     };
+    // Cells are processed row by row along the last axis. A row's cells meet only their own row
+    // and the next one (the half stencil points forward along the last axis), so the even rows can
+    // run concurrently, then the odd rows: no particle is written by two threads at once, and each
+    // particle receives its contributions in the same order whatever the number of threads, so the
+    // sums are bit-identical for any thread count.
     const std::size_t ncell = cells();
-    for (std::size_t c = 0; c < ncell; ++c) {
-      const std::int32_t b0 = start_[c], b1 = start_[c + 1];
-      if (b0 == b1) continue;
-      for (std::int32_t p = b0; p < b1; ++p)
-        for (std::int32_t q = p + 1; q < b1; ++q) visit(order_[p], order_[q]);
-      const auto ijk = unflatten(c);
-      for (const auto& off : stencil) {
-        std::int32_t nc = 0, stride = 1;
-        bool inside = true;
-        for (int k = 0; k < D; ++k) {
-          const int v = ijk[k] + off[k];
-          if (v < 0 || v >= dims_[k]) {
-            inside = false;
-            break;
+    const int rows = dims_[D - 1];
+    const std::size_t per_row = ncell / static_cast<std::size_t>(rows);
+    for (int phase = 0; phase < 2; ++phase) {
+#pragma omp parallel for schedule(dynamic, 1)
+      for (int row = phase; row < rows; row += 2) {
+        const std::size_t c_end = (static_cast<std::size_t>(row) + 1) * per_row;
+        for (std::size_t c = static_cast<std::size_t>(row) * per_row; c < c_end; ++c) {
+          const std::int32_t b0 = start_[c], b1 = start_[c + 1];
+          if (b0 == b1) continue;
+          for (std::int32_t p = b0; p < b1; ++p)
+            for (std::int32_t q = p + 1; q < b1; ++q) visit(order_[p], order_[q]);
+          const auto ijk = unflatten(c);
+          for (const auto& off : stencil) {
+            std::int32_t nc = 0, stride = 1;
+            bool inside = true;
+            for (int k = 0; k < D; ++k) {
+              const int v = ijk[k] + off[k];
+              if (v < 0 || v >= dims_[k]) {
+                inside = false;
+                break;
+              }
+              nc += v * stride;
+              stride *= dims_[k];
+            }
+            if (!inside) continue;
+            const std::int32_t e0 = start_[nc], e1 = start_[nc + 1];
+            for (std::int32_t p = b0; p < b1; ++p)
+              for (std::int32_t q = e0; q < e1; ++q) visit(order_[p], order_[q]);
           }
-          nc += v * stride;
-          stride *= dims_[k];
         }
-        if (!inside) continue;
-        const std::int32_t e0 = start_[nc], e1 = start_[nc + 1];
-        for (std::int32_t p = b0; p < b1; ++p)
-          for (std::int32_t q = e0; q < e1; ++q) visit(order_[p], order_[q]);
       }
     }
   }

@@ -217,8 +217,10 @@ void Solver<D>::step(double dt) {
   // First-order Euler, eqs. (4.1)-(4.2): U* = U^n + dt (g - sum_b F_ab); for the incompressible
   // schemes the projection (3.4) then gives U^{n+1}; positions move with U^{n+1}; the density
   // correction (3.12) then moves them to r^{n+1}.
+#pragma omp parallel for schedule(static)
   for (std::size_t a = 0; a < n; ++a) ps_.u[a] += dt * acc_[a];
   if (corrector_) corrector_->project(dt);
+#pragma omp parallel for schedule(static)
   for (std::size_t a = 0; a < n; ++a) ps_.r[a] += dt * ps_.u[a];
   wrap_periodic();
   neighbourhood_current_ = false;
@@ -364,9 +366,10 @@ std::vector<int> Solver<D>::neighbour_counts() {
 template <int D>
 std::vector<Vec<D>> Solver<D>::interpolate_velocity(const std::vector<Vec<D>>& points) {
   if (!neighbourhood_current_) build_neighbourhood();
-  std::vector<Vec<D>> out;
-  out.reserve(points.size());
-  for (const auto& x : points) {
+  std::vector<Vec<D>> out(points.size());
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec<D>& x = points[i];
     Vec<D> num = Vec<D>::Zero();
     double den = 0;
     cells_.for_each_near(ext_r_, x, kernel_.support(), [&](int b, const Vec<D>&, double r) {
@@ -374,8 +377,8 @@ std::vector<Vec<D>> Solver<D>::interpolate_velocity(const std::vector<Vec<D>>& p
       num += vw * ext_u_[b];
       den += vw;
     });
-    out.push_back(den > 0 ? Vec<D>(num / den)
-                          : Vec<D>::Constant(std::numeric_limits<double>::quiet_NaN()));
+    out[i] = den > 0 ? Vec<D>(num / den)
+                     : Vec<D>::Constant(std::numeric_limits<double>::quiet_NaN());
   }
   return out;
 }

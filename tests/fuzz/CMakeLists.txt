@@ -33,11 +33,12 @@ add_executable(sph_fuzz_config
   ${SPH_FUZZ_ROOT}/io/config.cpp
   ${SPH_FUZZ_ROOT}/cases/schema.cpp)
 target_include_directories(sph_fuzz_config PRIVATE ${SPH_FUZZ_ROOT})
+target_compile_features(sph_fuzz_config PRIVATE cxx_std_20)
 # Header-only toml++ (Debian also ships it as a shared library; the header-only build instruments
 # the parser). fmt is linked as usual: it is not the code under test.
 target_compile_definitions(sph_fuzz_config PRIVATE TOML_HEADER_ONLY=1 TOML_SHARED_LIB=0)
 target_compile_options(sph_fuzz_config PRIVATE
-  -fsanitize=${SPH_FUZZ_SANITIZERS} -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1
+  -fsanitize=${SPH_FUZZ_SANITIZERS} -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1 -UNDEBUG
   -Wall -Wextra -Wpedantic -Werror)
 target_link_options(sph_fuzz_config PRIVATE -fsanitize=${SPH_FUZZ_SANITIZERS})
 target_link_libraries(sph_fuzz_config PRIVATE fmt::fmt)

@@ -126,7 +126,8 @@ TEST(RenderCommand, EveryNthOutputIntoAnotherFolderThroughTheCommandLine) {
   const std::string cmd = std::string("\"") + SPH_BINARY + "\" render \"" + out.string() +
                           "\" --every 2 --out \"" + frames.string() +
                           "\" --width 256 --height 256 --color-by pressure --no-glyphs -q"
-                          " > \"" + (out / "cli.log").string() + "\" 2>&1";
+                          " > \"" +
+                          (out / "cli.log").string() + "\" 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   // Outputs 0, 1, 2 with --every 2: the first and the last.
   const auto got = files_like(frames, "frame_", ".png");
@@ -202,8 +203,7 @@ TEST(RenderCommand, MissingFolderNoOutputsOrCaseAreStatusTwo) {
 TEST(RenderCommand, OneDimensionalOutputIsRefused) {
   const fs::path d = work_dir() / "damping-1d";
   fs::remove_all(d);
-  ASSERT_EQ(run_case("damping-1d.toml", d, {"time.end=0.002"}),
-            sph::app::kOk);
+  ASSERT_EQ(run_case("damping-1d.toml", d, {"time.end=0.002"}), sph::app::kOk);
   RenderCommandOptions o;
   o.out_dir = d;
   std::string err;

@@ -48,12 +48,16 @@ void check_against_brute_force(const Sides<D>& sides, std::size_t n, double h, u
 
   PairSet<D> fast, slow;
   int fast_count = 0;
+  // The pair loop runs on several threads: the checks and the set are guarded.
   cl.for_each_pair(all, n, 2 * h, [&](int a, int b, const Vec<D>& rab, double r) {
-    EXPECT_LT(static_cast<std::size_t>(a), n) << "a must be real";
-    EXPECT_NEAR((all[a] - all[b] - rab).norm(), 0.0, 1e-15);
-    EXPECT_NEAR(rab.norm(), r, 1e-15);
-    fast.insert({std::min(a, b), std::max(a, b)});
-    ++fast_count;
+#pragma omp critical
+    {
+      EXPECT_LT(static_cast<std::size_t>(a), n) << "a must be real";
+      EXPECT_NEAR((all[a] - all[b] - rab).norm(), 0.0, 1e-15);
+      EXPECT_NEAR(rab.norm(), r, 1e-15);
+      fast.insert({std::min(a, b), std::max(a, b)});
+      ++fast_count;
+    }
   });
   for_each_pair_brute_force<D>(all, n, 2 * h, [&](int a, int b, const Vec<D>&, double) {
     slow.insert({std::min(a, b), std::max(a, b)});

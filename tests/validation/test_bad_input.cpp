@@ -102,7 +102,8 @@ BadCase parse_case(const fs::path& file) {
     const std::string body = trim(line.substr(1));
     const auto colon = body.find(':');
     const std::string key = trim(body.substr(0, colon));
-    const std::string value = colon == std::string::npos ? std::string() : trim(body.substr(colon + 1));
+    const std::string value =
+        colon == std::string::npos ? std::string() : trim(body.substr(colon + 1));
     if (key == "expect") {
       if (value.empty()) c.problems.push_back("empty '# expect:'");
       c.expects.push_back(value);
@@ -110,7 +111,8 @@ BadCase parse_case(const fs::path& file) {
       for (auto& w : split_words(value)) c.args.push_back(w);
     } else if (key == "command") {
       c.command = value;
-      if (value != "run" && value != "check") c.problems.push_back("bad '# command: " + value + "'");
+      if (value != "run" && value != "check")
+        c.problems.push_back("bad '# command: " + value + "'");
     } else if (key == "case-file") {
       c.case_file = value;
       if (value != "missing" && value != "directory" && value != "empty") {
@@ -305,18 +307,18 @@ class BadInputCorpus : public ::testing::TestWithParam<BadCase> {
     fs::create_directories(root_ / "baseline-cwd");
     baseline_ = root_ / "baseline";
     const fs::path couette = fs::path(SPH_SOURCE_DIR) / "cases" / "couette.toml";
-    const Result r = run_sph({"run", couette.string(), "--out", baseline_.string(), "--quiet",
-                              "--no-render", "--set", "time.end=0.003", "--set",
-                              "output.interval=0"},
-                             root_ / "baseline-cwd", root_);
+    const Result r =
+        run_sph({"run", couette.string(), "--out", baseline_.string(), "--quiet", "--no-render",
+                 "--set", "time.end=0.003", "--set", "output.interval=0"},
+                root_ / "baseline-cwd", root_);
     baseline_ok_ = r.exited && r.status == 0 && fs::exists(baseline_ / "case.toml");
     if (!baseline_ok_) {
-      baseline_error_ = "the valid baseline run (cases/couette.toml, 3 steps) failed: " +
-                        (r.started ? "status " + std::to_string(r.status) +
-                                         (r.signal ? ", signal " + std::to_string(r.signal) : "")
-                                   : "cannot start " + std::string(SPH_BINARY) + ": " +
-                                         r.spawn_error) +
-                        "\n" + indent(r.err);
+      baseline_error_ =
+          "the valid baseline run (cases/couette.toml, 3 steps) failed: " +
+          (r.started ? "status " + std::to_string(r.status) +
+                           (r.signal ? ", signal " + std::to_string(r.signal) : "")
+                     : "cannot start " + std::string(SPH_BINARY) + ": " + r.spawn_error) +
+          "\n" + indent(r.err);
     }
   }
   static void TearDownTestSuite() {
@@ -465,7 +467,8 @@ TEST(BadInputCorpusFiles, CoverTheListedProblems) {
                             "nan-viscosity",
                             "inf-end-time"};
   for (const char* name : required) {
-    EXPECT_TRUE(std::any_of(all.begin(), all.end(), [&](const BadCase& c) { return c.name == name; }))
+    EXPECT_TRUE(
+        std::any_of(all.begin(), all.end(), [&](const BadCase& c) { return c.name == name; }))
         << "missing corpus file tests/badinput/" << name << ".toml";
   }
 }
