@@ -395,11 +395,6 @@ int check(const RunOptions& o) {
   });
 }
 
-std::string case_format_markdown() {
-  return "# Case-file format\n\nGenerated from the schema in `cases/schema.cpp` by `sph docs`; do not edit by hand.\n"
-         "Every key, its type, unit, default and allowed range. A key without a default is required.\n"
-         "Any key can be overridden on the command line: `sph run CASE.toml --set section.key=value`.\n\n" +
-         cases::case_schema().markdown();
-}
+std::string case_format_markdown() { return cases::case_format_markdown(); }
 
 }  // namespace sph::app

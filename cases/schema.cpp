@@ -200,6 +200,16 @@ io::Schema make_schema() {
 
 }  // namespace
 
+std::string case_format_markdown() {
+  return "# Case-file format\n\n"
+         "Generated from the schema in `cases/schema.cpp` by `sph docs > cases/README.md`; do not "
+         "edit by hand\n(the unit test CaseDocs.ReadmeIsGeneratedFromTheSchema fails when they "
+         "differ).\nEvery key, its type, unit, default and allowed range. A key without a default is "
+         "required.\nAny key can be overridden on the command line: "
+         "`sph run CASE.toml --set section.key=value`.\n\n" +
+         case_schema().markdown();
+}
+
 const io::Schema& case_schema() {
   static const io::Schema schema = make_schema();
   return schema;

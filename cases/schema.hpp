@@ -9,6 +9,10 @@ namespace sph::cases {
 // The schema of case files.
 const io::Schema& case_schema();
 
+// The case-file format documentation (Markdown) generated from the schema; cases/README.md holds
+// its output and a test keeps the two equal.
+std::string case_format_markdown();
+
 // Sides in the order of the keys boundary.x_lo, x_hi, y_lo, y_hi, z_lo, z_hi.
 inline constexpr const char* kSideNames[6] = {"x_lo", "x_hi", "y_lo", "y_hi", "z_lo", "z_hi"};
 

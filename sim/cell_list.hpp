@@ -17,6 +17,10 @@
 
 namespace sph {
 
+// Below this many particles a loop runs on one thread: the work would not pay for waking the others
+// (on a busy machine it costs far more than it gains).
+inline constexpr std::size_t kParallelThreshold = 4096;
+
 template <int D>
 class CellList {
  public:
@@ -89,7 +93,7 @@ class CellList {
     const int rows = dims_[D - 1];
     const std::size_t per_row = ncell / static_cast<std::size_t>(rows);
     for (int phase = 0; phase < 2; ++phase) {
-#pragma omp parallel for schedule(dynamic, 1)
+#pragma omp parallel for schedule(dynamic, 1) if (n_real >= kParallelThreshold)
       for (int row = phase; row < rows; row += 2) {
         const std::size_t c_end = (static_cast<std::size_t>(row) + 1) * per_row;
         for (std::size_t c = static_cast<std::size_t>(row) * per_row; c < c_end; ++c) {

@@ -61,7 +61,7 @@ class IncompressibleCorrector {
       mesh_divergence(rhs_);
       psi_.resize(mesh_.size());
       projection_.solve(rhs_, psi_);  // lap psi = div U*, psi = (dt/rho0) dP1
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
       for (std::size_t a = 0; a < n; ++a) {
         ps.u[a] -= mesh_.gradient(psi_, ps.r[a]);  // eq. (3.3)
         pressure_[a] += to_pressure * mesh_.interpolate(psi_, ps.r[a]);
@@ -90,7 +90,7 @@ class IncompressibleCorrector {
                                          : PoissonSolver<D>::VariableStrategy::PreconditionedCG);
     phi_.resize(mesh_.size());
     density_->solve(rhs_, phi_);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
     for (std::size_t a = 0; a < n; ++a) ps.r[a] -= mesh_.gradient(phi_, ps.r[a]);  // eq. (3.7)
     s_.wrap_periodic();
     s_.neighbourhood_current_ = false;
@@ -133,7 +133,7 @@ class IncompressibleCorrector {
   // rho(x_c) = sum_b m_b W(x_c - r_b), eq. (3.5), over particles and ghosts.
   void mesh_density(std::vector<double>& out) const {
     out.assign(mesh_.size(), 0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (mesh_.size() >= kParallelThreshold)
     for (std::size_t c = 0; c < mesh_.size(); ++c) {
       double sum = 0;
       s_.cells_.for_each_near(s_.ext_r_, mesh_.centre(c), s_.kernel_.support(),
@@ -153,7 +153,7 @@ class IncompressibleCorrector {
     out.assign(mesh_.size(), 0.0);
     const auto& w = s_.kernel_;
     s_.impermeable_velocities(u_div_);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (mesh_.size() >= kParallelThreshold)
     for (std::size_t c = 0; c < mesh_.size(); ++c) {
       const Vec<D> xc = mesh_.centre(c);
       Vec<D> num = Vec<D>::Zero();

@@ -59,6 +59,7 @@ Solver<D>::Solver(const SolverParams<D>& params, Particles<D> initial, double ti
   compute_density();
   compute_pressure();
   compute_diagnostics();
+  initial_limits_ = step_limits_ = limits();
 }
 
 template <int D>
@@ -212,15 +213,16 @@ void Solver<D>::reflect_at_walls() {
 template <int D>
 void Solver<D>::step(double dt) {
   const std::size_t n = ps_.size();
+  step_limits_ = limits();  // the limits this step was taken under, for the blow-up report
   // Right-hand sides at r^n: forces F_ab and body force, eq. (2.9).
   compute_accelerations();
   // First-order Euler, eqs. (4.1)-(4.2): U* = U^n + dt (g - sum_b F_ab); for the incompressible
   // schemes the projection (3.4) then gives U^{n+1}; positions move with U^{n+1}; the density
   // correction (3.12) then moves them to r^{n+1}.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
   for (std::size_t a = 0; a < n; ++a) ps_.u[a] += dt * acc_[a];
   if (corrector_) corrector_->project(dt);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
   for (std::size_t a = 0; a < n; ++a) ps_.r[a] += dt * ps_.u[a];
   wrap_periodic();
   neighbourhood_current_ = false;
@@ -244,7 +246,9 @@ void Solver<D>::check_blow_up(double dt) {
   auto fail = [&](const std::string& check, const std::string& detail) {
     std::ostringstream msg;
     msg << "blow-up at step " << step_ << ", t = " << time_ << ": " << detail << " (dt = " << dt
-        << "; binding limit " << limits().binding() << " = " << limits().min() << ")";
+        << "; binding stability limit at the start of the run " << initial_limits_.binding()
+        << " = " << initial_limits_.min() << ", at the start of this step "
+        << step_limits_.binding() << " = " << step_limits_.min() << ")";
     throw BlowUp(msg.str(), step_, time_, check, bad);
   };
   for (std::size_t a = 0; a < n; ++a)
@@ -367,7 +371,7 @@ template <int D>
 std::vector<Vec<D>> Solver<D>::interpolate_velocity(const std::vector<Vec<D>>& points) {
   if (!neighbourhood_current_) build_neighbourhood();
   std::vector<Vec<D>> out(points.size());
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (points.size() >= 256)
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Vec<D>& x = points[i];
     Vec<D> num = Vec<D>::Zero();

@@ -166,6 +166,7 @@ class Solver {
   CellList<D> cells_;
   bool neighbourhood_current_ = false;
   long wall_reflections_ = 0;
+  TimeStepLimits step_limits_, initial_limits_;
 
   std::vector<Vec<D>> acc_;
   std::vector<double> div_, sum_;

@@ -35,8 +35,18 @@ add_executable(sph_fuzz_config
 target_include_directories(sph_fuzz_config PRIVATE ${SPH_FUZZ_ROOT})
 target_compile_features(sph_fuzz_config PRIVATE cxx_std_20)
 # Header-only toml++ (Debian also ships it as a shared library; the header-only build instruments
-# the parser). fmt is linked as usual: it is not the code under test.
-target_compile_definitions(sph_fuzz_config PRIVATE TOML_HEADER_ONLY=1 TOML_SHARED_LIB=0)
+# the parser). fmt is linked as usual: it is not the code under test. The code is compiled without NDEBUG (-UNDEBUG below); toml_assert.hpp makes toml++'s internal
+# assertions behave as in Debian's library (off), or abort with SPH_FUZZ_TOML_ASSERTS=ON.
+option(SPH_FUZZ_TOML_ASSERTS "Fuzz build: abort on toml++'s internal assertions" OFF)
+if(SPH_FUZZ_TOML_ASSERTS)
+  set(SPH_FUZZ_TOML_ASSERTS_VALUE 1)
+else()
+  set(SPH_FUZZ_TOML_ASSERTS_VALUE 0)
+endif()
+target_compile_definitions(sph_fuzz_config PRIVATE TOML_HEADER_ONLY=1 TOML_SHARED_LIB=0
+  SPH_FUZZ_TOML_ASSERTS=${SPH_FUZZ_TOML_ASSERTS_VALUE})
+set_source_files_properties(${SPH_FUZZ_ROOT}/io/config.cpp TARGET_DIRECTORY sph_fuzz_config
+  PROPERTIES COMPILE_OPTIONS "-include;${CMAKE_CURRENT_SOURCE_DIR}/toml_assert.hpp")
 target_compile_options(sph_fuzz_config PRIVATE
   -fsanitize=${SPH_FUZZ_SANITIZERS} -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1 -UNDEBUG
   -Wall -Wextra -Wpedantic -Werror)

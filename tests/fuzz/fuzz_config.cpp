@@ -37,6 +37,57 @@ end = 1.0
   std::abort();
 }
 
+// toml++ 3.3.0 (Debian 12) has undefined behaviour in is_non_ascii_horizontal_whitespace(): for
+// most code points in U+00A1..U+049F, U+2EEE..U+32E7 and U+FB36..U+FEFE (Latin-1 letters such as
+// 'é', Greek, Cyrillic, ...) it reaches __builtin_unreachable() instead of returning false. The
+// parser asks when it looks for whitespace, e.g. after a value or at the start of the line that
+// follows a line-ending backslash in a """multi-line string""". Debian's GCC-built library, which
+// `sph` links, happens to return the right answer (checked: tests/badinput cases and a valid
+// multi-line description with 'é' read correctly), but UBSan stops the fuzzer there at once.
+// So that fuzzing can reach everything else, such code points are replaced by U+4E00, another
+// non-ASCII character (not whitespace) that the function handles correctly.
+bool hits_toml_ub(std::uint32_t c) {
+  if (c < 0xA0 || c > 0xFEFF) return false;
+  const std::uint64_t child = (c - 0xA0) / 0x3FA;
+  if ((1ull << child) & 0x7FFFFFFFFFFFF75Eull) return false;
+  if (c == 0xA0 || c == 0x3000 || c == 0xFEFF) return false;
+  return child != 0x05 && child != 0x07;
+}
+
+std::string avoid_known_toml_ub(const std::string& in) {
+  std::string out;
+  out.reserve(in.size());
+  const auto* p = reinterpret_cast<const unsigned char*>(in.data());
+  const std::size_t n = in.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned char b = p[i];
+    std::size_t len = b < 0x80           ? 1
+                      : (b >> 5) == 0x6  ? 2
+                      : (b >> 4) == 0xE  ? 3
+                      : (b >> 3) == 0x1E ? 4
+                                         : 1;
+    if (len > 1 && i + len <= n) {
+      std::uint32_t c = b & (0x7F >> len);
+      bool ok = true;
+      for (std::size_t k = 1; k < len; ++k) {
+        ok = ok && (p[i + k] & 0xC0) == 0x80;
+        c = (c << 6) | (p[i + k] & 0x3F);
+      }
+      if (ok && hits_toml_ub(c)) {
+        out += "\xE4\xB8\x80";  // U+4E00
+        i += len;
+        continue;
+      }
+      if (!ok) len = 1;
+    } else {
+      len = 1;
+    }
+    out.append(in, i, len);
+    i += len;
+  }
+  return out;
+}
+
 // True when both configs hold the same value for every key of the schema.
 bool same_values(const sph::io::Config& a, const sph::io::Config& b, const sph::io::Schema& schema,
                  std::string& which) {
@@ -100,7 +151,8 @@ void try_parse(const std::string& text, const std::vector<std::string>& override
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string text(reinterpret_cast<const char*>(data), size);
+  const std::string text =
+      avoid_known_toml_ub(std::string(reinterpret_cast<const char*>(data), size));
   try_parse(text, {});
   if (size <= 512) try_parse(kValidCase, {text});  // the bytes as one --set key=value
   return 0;

@@ -301,7 +301,10 @@ std::string indent(const std::string& s) {
 
 class BadInputCorpus : public ::testing::TestWithParam<BadCase> {
  protected:
-  static void SetUpTestSuite() {
+  // Runs the valid baseline once per process, on first use (skipped tests do not need it).
+  static void ensure_baseline() {
+    if (baseline_done_) return;
+    baseline_done_ = true;
     root_ = fs::temp_directory_path() / ("sph-badinput-" + std::to_string(::getpid()));
     fs::remove_all(root_);
     fs::create_directories(root_ / "baseline-cwd");
@@ -327,12 +330,13 @@ class BadInputCorpus : public ::testing::TestWithParam<BadCase> {
   }
 
   static fs::path root_, baseline_;
-  static bool baseline_ok_, keep_;
+  static bool baseline_done_, baseline_ok_, keep_;
   static std::string baseline_error_;
 };
 
 fs::path BadInputCorpus::root_, BadInputCorpus::baseline_;
-bool BadInputCorpus::baseline_ok_ = false, BadInputCorpus::keep_ = false;
+bool BadInputCorpus::baseline_done_ = false, BadInputCorpus::baseline_ok_ = false,
+     BadInputCorpus::keep_ = false;
 std::string BadInputCorpus::baseline_error_;
 
 TEST_P(BadInputCorpus, Refused) {
@@ -343,6 +347,7 @@ TEST_P(BadInputCorpus, Refused) {
     GTEST_SKIP() << "known issue (" << c.file.filename().string()
                  << "): " << (c.known_issue_reason.empty() ? "see the file" : c.known_issue_reason);
   }
+  ensure_baseline();
   ASSERT_TRUE(baseline_ok_) << baseline_error_;
 
   // work/cwd: the run's working folder, holding the earlier output (out/) and a regular file.
