@@ -7,10 +7,10 @@ namespace {
 
 // Re = 100, 40 x 40 particles, t = 10 (close to steady), the paper's scheme (projection-density):
 // RMS errors against Ghia et al. over the 17 points, in units of the lid speed. Measured when the
-// test was written: u 0.0033, v 0.0080 (max 0.0069 and 0.0144).
+// test was written (h = 1.6 dx): u 0.0033, v 0.0038 (max 0.0092 and 0.0089).
 constexpr double kURmsTolerance = 0.006;
-constexpr double kVRmsTolerance = 0.012;
-constexpr double kMaxTolerance = 0.025;
+constexpr double kVRmsTolerance = 0.008;
+constexpr double kMaxTolerance = 0.02;
 
 TEST(CavityRe100, AgreesWithGhiaAt40x40) {
   const auto out = fresh_dir("cavity-re100-40");
