@@ -201,7 +201,9 @@ render::FrameOptions frame_options_from_case(const io::Config& cfg, double h) {
   f.streamlines = cfg.get_bool("render.streamlines");
   f.stream_function = cfg.get_bool("render.stream_function");
   f.smoothing_length = h;
-  f.title = cfg.get_string("case.name");
+  // The description reads better in a figure than the file name; fall back to the name.
+  f.title = cfg.get_string("case.description").empty() ? cfg.get_string("case.name")
+                                                        : cfg.get_string("case.description");
   return f;
 }
 

@@ -27,7 +27,7 @@ struct RenderCommandOptions {
 int render_output(const RenderCommandOptions& options);
 
 // The renderer's options from the render.* keys of a resolved case, h = smoothing length of the
-// grid interpolation. Same mapping as the run loop's (app/run.cpp, frame_options); to be shared.
+// grid interpolation; used by the run loop's in-situ frames and by `sph render`.
 render::FrameOptions frame_options_from_case(const io::Config& cfg, double h);
 
 }  // namespace sph::app

@@ -1,5 +1,7 @@
 #include "run.hpp"
 
+#include "render_command.hpp"
+
 #include "cases/analysis.hpp"
 #include "cases/scene.hpp"
 #include "cases/schema.hpp"
@@ -91,19 +93,6 @@ void write_offenders(const fs::path& file, const Solver<D>& s, const BlowUp& b) 
   io::write_csv(file, header, rows);
 }
 
-render::FrameOptions frame_options(const io::Config& cfg, double h) {
-  render::FrameOptions f;
-  f.backend = cfg.get_string("render.backend") == "egl" ? render::Backend::EGL : render::Backend::OSMesa;
-  f.width = static_cast<int>(cfg.get_int("render.width"));
-  f.height = static_cast<int>(cfg.get_int("render.height"));
-  f.color_by = cfg.get_string("render.color_by");
-  f.glyphs = cfg.get_bool("render.glyphs");
-  f.streamlines = cfg.get_bool("render.streamlines");
-  f.stream_function = cfg.get_bool("render.stream_function");
-  f.smoothing_length = h;
-  f.title = cfg.get_string("case.name");
-  return f;
-}
 
 // Schedules events every `interval` of simulated time and/or every `every` steps.
 struct Schedule {
@@ -136,6 +125,15 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
     throw io::CaseError(fmt::format("{}: {}", cfg.origin(), e.what()));
   }
   Solver<D>& solver = *solver_ptr;
+  // A run that could not end: refuse it before touching the output folder.
+  constexpr double kMaxSteps = 1e9;
+  const double steps_needed = scene.end_time / solver.next_dt();
+  if (scene.max_steps == 0 && !(steps_needed <= kMaxSteps))
+    throw io::CaseError(fmt::format(
+        "{}: key '{}': a time step of {:.3g} needs {:.3g} steps to reach time.end = {:g} (limit "
+        "{:.0e}; set time.max_steps to allow more)",
+        cfg.origin(), scene.params.dt > 0 ? "time.dt" : "time.end", solver.next_dt(), steps_needed,
+        scene.end_time, kMaxSteps));
   io::ensure_writable_dir(out);
   io::write_text_atomic(out / "case.toml", cfg.to_toml());
 
@@ -186,7 +184,7 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
       if (!frames_wanted || solver.step_count() == last_frame_step) return;
       last_frame_step = solver.step_count();
       const auto t0 = Clock::now();
-      if (!renderer) renderer = std::make_unique<render::FrameRenderer>(frame_options(cfg, scene.params.h));
+      if (!renderer) renderer = std::make_unique<render::FrameRenderer>(frame_options_from_case(cfg, scene.params.h));
       fs::create_directories(out / "frames");
       renderer->render(solver.view(), out / "frames" / fmt::format("frame_{:06d}.png", solver.step_count()));
       render_seconds += seconds_since(t0);
@@ -257,7 +255,8 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
     }
   } catch (const BlowUp& b) {
     error(b.what());
-    error(fmt::format("hint: the step failed the '{}' check; reduce time.dt (or time.cfl / time.viscous / time.sound) "
+    std::fflush(stdout);
+    fmt::print(stderr, "sph: hint: {}\n", fmt::format("the step failed the '{}' check; reduce time.dt (or time.cfl / time.viscous / time.sound) "
                       "below the binding limit, or refine the spacing. The last good output is kept in {}",
                       b.check, out.string()));
     write_offenders(out / "blowup_particles.csv", solver, b);

@@ -42,6 +42,12 @@ template <int D>
 Scene<D> build_scene(const io::Config& cfg) {
   Scene<D> sc;
   sc.name = cfg.get_string("case.name");
+  // The name becomes a folder under output/: a plain name only.
+  const bool plain = !sc.name.empty() && sc.name != "." && sc.name != ".." &&
+                     sc.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                               "0123456789-_.") == std::string::npos;
+  if (!plain)
+    case_error(cfg, "case.name", fmt::format("must be a plain name (letters, digits, '-', '_', '.'; not empty, no '/'), got '{}'", sc.name));
   auto& p = sc.params;
   p.domain.lo = vector_key<D>(cfg, "domain.lo", true);
   p.domain.hi = vector_key<D>(cfg, "domain.hi", true);
@@ -79,8 +85,14 @@ Scene<D> build_scene(const io::Config& cfg) {
   const long count = static_cast<long>(cfg.get_int("particles.count"));
   if (dx <= 0 && count <= 0)
     case_error(cfg, "particles.spacing", "give a spacing > 0 or particles.count > 0");
+  const std::string spacing_key = dx > 0 ? "particles.spacing" : "particles.count";
   if (dx <= 0) dx = std::pow(volume / static_cast<double>(count), 1.0 / D);
   sc.spacing = dx;
+  // Refuse absurd sizes before any rounding or allocation.
+  constexpr double kMaxParticles = 1e8;
+  const double wanted = layout == "random" && count > 0 ? static_cast<double>(count) : volume / std::pow(dx, D);
+  if (!(wanted <= kMaxParticles))
+    case_error(cfg, spacing_key, fmt::format("asks for {:.3g} particles (limit {:.0e})", wanted, kMaxParticles));
   for (int k = 0; k < D; ++k)
     if (ext[k] < dx)
       case_error(cfg, "particles.spacing", fmt::format("{} is larger than the domain (axis {} has size {})", dx, k + 1, ext[k]));
@@ -113,7 +125,7 @@ Scene<D> build_scene(const io::Config& cfg) {
       n[k] = std::max(1L, std::lround(ext[k] / dx));
       step[k] = ext[k] / static_cast<double>(n[k]);
       if (std::abs(step[k] - dx) > 1e-6 * dx)
-        case_error(cfg, "particles.spacing", fmt::format("{} does not divide the domain size {} along axis {} (nearest fitting spacing {})", dx, ext[k], k + 1, step[k]));
+        case_error(cfg, spacing_key, fmt::format("spacing {} does not divide the domain size {} along axis {} (nearest fitting spacing {})", dx, ext[k], k + 1, step[k]));
       total *= n[k];
     }
     for (long i = 0; i < total; ++i) {
@@ -137,6 +149,8 @@ Scene<D> build_scene(const io::Config& cfg) {
 
   // Physics and scheme.
   p.gravity = vector_key<D>(cfg, "physics.body_force", false);
+  if (!std::isfinite(p.gravity.squaredNorm()))
+    case_error(cfg, "physics.body_force", "is too large (its magnitude overflows)");
   double u_scale = cfg.get_float("physics.velocity_scale");
   if (u_scale <= 0) {
     u_scale = wall_speed;
@@ -158,6 +172,8 @@ Scene<D> build_scene(const io::Config& cfg) {
       case_error(cfg, "scheme.sound_speed", "wcsph needs a sound speed: no velocity scale to derive it from (set it, or physics.velocity_scale)");
     p.sound_speed = 10.0 * u_scale;
   }
+  if (!std::isfinite(p.sound_speed * p.sound_speed))
+    case_error(cfg, "scheme.sound_speed", fmt::format("{} is too large (c^2 overflows)", p.sound_speed));
   p.tait_gamma = cfg.get_float("scheme.tait_gamma");
   p.eta2_factor = cfg.get_float("scheme.eta2_factor");
   p.number_density = cfg.get_string("scheme.density") == "number-density";
