@@ -2,8 +2,8 @@
 #include "render_command.hpp"
 #include "run.hpp"
 
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
+#include <CLI/CLI.hpp>
 
 #include <iostream>
 
@@ -13,22 +13,27 @@ int main(int argc, char** argv) {
   sph::app::RunOptions opt;
   std::string out;
 
-  auto* run = cli.add_subcommand("run", "Run a case file: .vtu/.pvd, diagnostics.csv, frames, charts");
+  auto* run =
+      cli.add_subcommand("run", "Run a case file: .vtu/.pvd, diagnostics.csv, frames, charts");
   run->add_option("case", opt.case_file, "Case file (TOML)")->required();
   run->add_option("--out", out, "Output folder (default: output/<case name>/)");
-  run->add_option("--set", opt.overrides, "Override a case key: --set fluid.viscosity=0.01 (repeatable)")
+  run->add_option("--set", opt.overrides,
+                  "Override a case key: --set fluid.viscosity=0.01 (repeatable)")
       ->take_all();
   run->add_flag("--quiet,-q", opt.quiet, "Print only warnings, errors and the final summary");
   bool no_render = false;
   run->add_flag("--no-render", no_render, "Write no PNG frames or charts");
 
-  auto* chk = cli.add_subcommand("check", "Validate a case file and report stability limits and neighbours");
+  auto* chk = cli.add_subcommand("check",
+                                 "Validate a case file and report stability limits and neighbours");
   chk->add_option("case", opt.case_file, "Case file (TOML)")->required();
   chk->add_option("--set", opt.overrides, "Override a case key (repeatable)")->take_all();
 
   sph::app::RenderCommandOptions ropt;
-  auto* rnd = cli.add_subcommand("render", "Re-render the saved .vtu output of a run as PNG frames (2-D)");
-  rnd->add_option("out_dir", ropt.out_dir, "A run's output folder (case.toml, particles.pvd, *.vtu)")
+  auto* rnd =
+      cli.add_subcommand("render", "Re-render the saved .vtu output of a run as PNG frames (2-D)");
+  rnd->add_option("out_dir", ropt.out_dir,
+                  "A run's output folder (case.toml, particles.pvd, *.vtu)")
       ->required();
   std::string frames_dir;
   rnd->add_option("--out", frames_dir, "Folder for the frames (default: OUT_DIR/frames)");
@@ -51,7 +56,8 @@ int main(int argc, char** argv) {
       ->take_all();
   rnd->add_flag("--quiet,-q", ropt.quiet, "Print only errors and the final summary");
 
-  auto* docs = cli.add_subcommand("docs", "Print the case-file format (Markdown, generated from the schema)");
+  auto* docs = cli.add_subcommand(
+      "docs", "Print the case-file format (Markdown, generated from the schema)");
 
   try {
     cli.parse(argc, argv);

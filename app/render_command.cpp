@@ -203,7 +203,7 @@ render::FrameOptions frame_options_from_case(const io::Config& cfg, double h) {
   f.smoothing_length = h;
   // The description reads better in a figure than the file name; fall back to the name.
   f.title = cfg.get_string("case.description").empty() ? cfg.get_string("case.name")
-                                                        : cfg.get_string("case.description");
+                                                       : cfg.get_string("case.description");
   return f;
 }
 

@@ -63,12 +63,15 @@ void warn_dt(const Solver<D>& s) {
   const auto& p = s.params();
   if (p.dt <= 0) return;
   const auto l = s.limits();
-  const std::pair<const char*, double> all[] = {
-      {"cfl", l.cfl}, {"viscous", l.viscous}, {"body-force", l.body_force}, {"sound-speed", l.sound}};
+  const std::pair<const char*, double> all[] = {{"cfl", l.cfl},
+                                                {"viscous", l.viscous},
+                                                {"body-force", l.body_force},
+                                                {"sound-speed", l.sound}};
   for (const auto& [name, v] : all)
     if (p.dt > v)
-      warn(fmt::format("time.dt = {:.4g} exceeds the {} limit {:.4g} ({:.2f} x); the run may be unstable",
-                       p.dt, name, v, p.dt / v));
+      warn(fmt::format(
+          "time.dt = {:.4g} exceeds the {} limit {:.4g} ({:.2f} x); the run may be unstable", p.dt,
+          name, v, p.dt / v));
 }
 
 template <int D>
@@ -93,7 +96,6 @@ void write_offenders(const fs::path& file, const Solver<D>& s, const BlowUp& b) 
   io::write_csv(file, header, rows);
 }
 
-
 // Schedules events every `interval` of simulated time and/or every `every` steps.
 struct Schedule {
   double interval = 0;
@@ -115,7 +117,7 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   const auto t_start = Clock::now();
   auto scene = cases::build_scene<D>(cfg);
   auto analysis = cases::make_analysis<D>(cfg, scene);
-  fs::path out = opt.out_dir ? *opt.out_dir
+  fs::path out = opt.out_dir                             ? *opt.out_dir
                  : !cfg.get_string("output.dir").empty() ? fs::path(cfg.get_string("output.dir"))
                                                          : fs::path("output") / scene.name;
   std::unique_ptr<Solver<D>> solver_ptr;
@@ -158,8 +160,9 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   const long diag_every = static_cast<long>(cfg.get_int("output.diagnostics_every"));
   auto log_diag = [&]() {
     const auto& d = solver.diagnostics();
-    diag.row({static_cast<double>(solver.step_count()), solver.time(), solver.last_dt(), d.kinetic_energy,
-              d.density_rms, d.divergence_rms, seconds_since(t_start), d.mesh_density_rms, d.max_speed});
+    diag.row({static_cast<double>(solver.step_count()), solver.time(), solver.last_dt(),
+              d.kinetic_energy, d.density_rms, d.divergence_rms, seconds_since(t_start),
+              d.mesh_density_rms, d.max_speed});
   };
   long last_output_step = -1;
   auto write_output = [&]() {
@@ -177,21 +180,25 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   double render_seconds = 0;
   long last_frame_step = -1;
   const bool frames_wanted = opt.render && D == 2 &&
-                             (cfg.get_int("render.every") > 0 || cfg.get_float("render.interval") > 0 ||
-                              cfg.get_bool("render.final"));
+                             (cfg.get_int("render.every") > 0 ||
+                              cfg.get_float("render.interval") > 0 || cfg.get_bool("render.final"));
   auto render_frame = [&]() {
     if constexpr (D == 2) {
       if (!frames_wanted || solver.step_count() == last_frame_step) return;
       last_frame_step = solver.step_count();
       const auto t0 = Clock::now();
-      if (!renderer) renderer = std::make_unique<render::FrameRenderer>(frame_options_from_case(cfg, scene.params.h));
+      if (!renderer)
+        renderer =
+            std::make_unique<render::FrameRenderer>(frame_options_from_case(cfg, scene.params.h));
       fs::create_directories(out / "frames");
-      renderer->render(solver.view(), out / "frames" / fmt::format("frame_{:06d}.png", solver.step_count()));
+      renderer->render(solver.view(),
+                       out / "frames" / fmt::format("frame_{:06d}.png", solver.step_count()));
       render_seconds += seconds_since(t0);
     }
   };
 
-  Schedule outputs{cfg.get_float("output.interval"), static_cast<long>(cfg.get_int("output.every"))};
+  Schedule outputs{cfg.get_float("output.interval"),
+                   static_cast<long>(cfg.get_int("output.every"))};
   Schedule frames{cfg.get_float("render.interval"), static_cast<long>(cfg.get_int("render.every"))};
   outputs.start(solver.time());
   frames.start(solver.time());
@@ -206,7 +213,8 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   const double t_end = scene.end_time;
   const double steady_tol = scene.steady_tolerance;
   const double steady_every = outputs.interval > 0 ? outputs.interval : t_end / 100;
-  double steady_next = solver.time() + steady_every, steady_ke = solver.diagnostics().kinetic_energy;
+  double steady_next = solver.time() + steady_every,
+         steady_ke = solver.diagnostics().kinetic_energy;
   bool steady = false;
   auto last_progress = Clock::now();
   std::string stop_reason = "end time reached";
@@ -219,7 +227,8 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
       double dt = solver.next_dt();
       // Land exactly on the analysis' output instants, output.interval instants and the end time.
       double target = t_end;
-      while (next_extra < extra_times.size() && extra_times[next_extra] <= solver.time() * (1 + 1e-12))
+      while (next_extra < extra_times.size() &&
+             extra_times[next_extra] <= solver.time() * (1 + 1e-12))
         ++next_extra;
       if (next_extra < extra_times.size()) target = std::min(target, extra_times[next_extra]);
       if (outputs.interval > 0) target = std::min(target, outputs.next_time);
@@ -230,7 +239,8 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
       const long n = solver.step_count();
       if (n % diag_every == 0) log_diag();
       bool out_due = outputs.due(solver.time(), n, dt);
-      if (next_extra < extra_times.size() && std::abs(solver.time() - extra_times[next_extra]) <= 1e-9 * std::max(1.0, t_end))
+      if (next_extra < extra_times.size() &&
+          std::abs(solver.time() - extra_times[next_extra]) <= 1e-9 * std::max(1.0, t_end))
         out_due = true;
       if (out_due) write_output();
       if (frames.due(solver.time(), n, dt)) render_frame();
@@ -241,24 +251,30 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
         steady_next += steady_every;
         if (rate < steady_tol) {
           steady = true;
-          stop_reason = fmt::format("steady state: |dKE/dt|/KE = {:.3g} < {:.3g}", rate, steady_tol);
+          stop_reason =
+              fmt::format("steady state: |dKE/dt|/KE = {:.3g} < {:.3g}", rate, steady_tol);
           break;
         }
       }
       if (say && seconds_since(last_progress) > 5.0) {
         last_progress = Clock::now();
         const double el = seconds_since(t_start), frac = solver.time() / t_end;
-        fmt::print("sph: step {} t = {:.5g} ({:.1f} %) dt = {:.3g} {:.0f} steps/s ETA {:.0f} s\n", n,
-                   solver.time(), 100 * frac, dt, n / el, el * (1 - frac) / std::max(frac, 1e-12));
+        fmt::print("sph: step {} t = {:.5g} ({:.1f} %) dt = {:.3g} {:.0f} steps/s ETA {:.0f} s\n",
+                   n, solver.time(), 100 * frac, dt, n / el,
+                   el * (1 - frac) / std::max(frac, 1e-12));
         std::fflush(stdout);
       }
     }
   } catch (const BlowUp& b) {
     error(b.what());
     std::fflush(stdout);
-    fmt::print(stderr, "sph: hint: {}\n", fmt::format("the step failed the '{}' check; reduce time.dt (or time.cfl / time.viscous / time.sound) "
-                      "below the binding limit, or refine the spacing. The last good output is kept in {}",
-                      b.check, out.string()));
+    fmt::print(
+        stderr, "sph: hint: {}\n",
+        fmt::format(
+            "the step failed the '{}' check; reduce time.dt (or time.cfl / time.viscous / "
+            "time.sound) "
+            "below the binding limit, or refine the spacing. The last good output is kept in {}",
+            b.check, out.string()));
     write_offenders(out / "blowup_particles.csv", solver, b);
     log_diag();
     return kBlowUp;
@@ -271,7 +287,8 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   auto res = analysis->finish(solver, out);
   if (opt.render && cfg.get_bool("analysis.charts")) {
     const auto t0 = Clock::now();
-    const auto backend = cfg.get_string("render.backend") == "egl" ? render::Backend::EGL : render::Backend::OSMesa;
+    const auto backend =
+        cfg.get_string("render.backend") == "egl" ? render::Backend::EGL : render::Backend::OSMesa;
     for (const auto& [file, spec] : res.charts) render::write_chart(spec, file, backend);
     render_seconds += seconds_since(t0);
   }
@@ -279,8 +296,10 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   std::vector<std::vector<double>> fig_rows;
   std::ostringstream summary;
   summary << "key,value\n";
-  summary << fmt::format("steps,{}\nsimulated_time,{:.17g}\nwall_seconds,{:.6g}\nrender_seconds,{:.6g}\nparticles,{}\n",
-                         solver.step_count(), solver.time(), wall, render_seconds, solver.particles().size());
+  summary << fmt::format(
+      "steps,{}\nsimulated_time,{:.17g}\nwall_seconds,{:.6g}\nrender_seconds,{:.6g}\nparticles,{}"
+      "\n",
+      solver.step_count(), solver.time(), wall, render_seconds, solver.particles().size());
   summary << fmt::format("wall_reflections,{}\n", solver.wall_reflections());
   for (const auto& [k, v] : res.figures) summary << fmt::format("{},{:.17g}\n", k, v);
   io::write_text_atomic(out / "summary.csv", summary.str());
@@ -303,9 +322,11 @@ int check_dim(const io::Config& cfg) {
   const auto l = s->limits();
   fmt::print("case '{}': {}-D, {} particles, dx = {:.4g}, h = {:.4g}, scheme {}\n", scene.name, D,
              s->particles().size(), scene.spacing, scene.params.h, to_string(scene.params.scheme));
-  fmt::print("stability limits: {}\nbinding limit: {} = {:.4g}\n", describe_limits<D>(l), l.binding(), l.min());
-  fmt::print("time step: {} {:.4g}; {} steps to t = {:g}\n", scene.params.dt > 0 ? "fixed" : "automatic",
-             s->next_dt(), static_cast<long>(std::ceil(scene.end_time / s->next_dt())), scene.end_time);
+  fmt::print("stability limits: {}\nbinding limit: {} = {:.4g}\n", describe_limits<D>(l),
+             l.binding(), l.min());
+  fmt::print("time step: {} {:.4g}; {} steps to t = {:g}\n",
+             scene.params.dt > 0 ? "fixed" : "automatic", s->next_dt(),
+             static_cast<long>(std::ceil(scene.end_time / s->next_dt())), scene.end_time);
   warn_dt(*s);
   const auto counts = s->neighbour_counts();
   int mn = 1 << 30, mx = 0;
@@ -316,7 +337,8 @@ int check_dim(const io::Config& cfg) {
     mean += c;
   }
   mean /= static_cast<double>(counts.size());
-  fmt::print("neighbours within 2h (mirrors included): min {}, mean {:.1f}, max {}\n", mn, mean, mx);
+  fmt::print("neighbours within 2h (mirrors included): min {}, mean {:.1f}, max {}\n", mn, mean,
+             mx);
   // Overlapping and out-of-domain initial particles.
   const auto& ps = s->particles();
   long outside = 0;
@@ -332,12 +354,16 @@ int check_dim(const io::Config& cfg) {
     overlapping[a] = overlapping[b] = 1;
   });
   for (char o : overlapping) overlaps += o;
-  fmt::print("particles outside the domain: {}; overlapping particles (closer than 1e-3 dx to another): {}\n", outside, overlaps);
+  fmt::print(
+      "particles outside the domain: {}; overlapping particles (closer than 1e-3 dx to another): "
+      "{}\n",
+      outside, overlaps);
   if (outside > 0 || overlaps > 0) {
     error(fmt::format("{}: the initial particles are not valid", cfg.origin()));
     return kBadInput;
   }
-  if (mn < 4) warn(fmt::format("some particles have only {} neighbours: raise particles.h_factor", mn));
+  if (mn < 4)
+    warn(fmt::format("some particles have only {} neighbours: raise particles.h_factor", mn));
   fmt::print("ok\n");
   return kOk;
 }
@@ -345,9 +371,12 @@ int check_dim(const io::Config& cfg) {
 template <template <int> class F, class... A>
 int dispatch(int dim, A&&... a) {
   switch (dim) {
-    case 1: return F<1>::call(std::forward<A>(a)...);
-    case 2: return F<2>::call(std::forward<A>(a)...);
-    default: return F<3>::call(std::forward<A>(a)...);
+    case 1:
+      return F<1>::call(std::forward<A>(a)...);
+    case 2:
+      return F<2>::call(std::forward<A>(a)...);
+    default:
+      return F<3>::call(std::forward<A>(a)...);
   }
 }
 template <int D>
@@ -370,7 +399,8 @@ int guarded(F&& f) {
     error(e.what());
     return kBadInput;
   } catch (const render::RenderError& e) {
-    error(fmt::format("rendering failed: {} (run with --no-render to skip frames and charts)", e.what()));
+    error(fmt::format("rendering failed: {} (run with --no-render to skip frames and charts)",
+                      e.what()));
     return kInternalError;
   } catch (const std::exception& e) {
     error(fmt::format("internal error: {}", e.what()));

@@ -12,9 +12,9 @@ namespace sph::app {
 enum ExitStatus : int {
   kOk = 0,
   kInternalError = 1,
-  kBadInput = 2,      // case file, override, output folder or checkpoint refused
-  kBlowUp = 3,        // the run became unstable and was stopped
-  kInterrupted = 4,   // SIGINT / SIGTERM
+  kBadInput = 2,     // case file, override, output folder or checkpoint refused
+  kBlowUp = 3,       // the run became unstable and was stopped
+  kInterrupted = 4,  // SIGINT / SIGTERM
 };
 
 struct RunOptions {
@@ -22,7 +22,7 @@ struct RunOptions {
   std::optional<std::filesystem::path> out_dir;
   std::vector<std::string> overrides;  // --set key=value
   bool quiet = false;
-  bool render = true;                  // --no-render turns frames and charts off
+  bool render = true;  // --no-render turns frames and charts off
 };
 
 int run(const RunOptions& options);

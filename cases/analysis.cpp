@@ -36,8 +36,8 @@ bool near_time(double t, double target, double dt_scale) {
   return std::abs(t - target) <= 1e-9 * std::max(1.0, std::abs(target)) + 1e-6 * dt_scale;
 }
 
-// Couette and Poiseuille (paper section 5.3): periodic in x, plates at y = lo and y = hi; profiles at
-// 4 (nu t)^(1/2) / L = 0.25, 0.5, 1, 1.5, 2 and at the end of the run (steady state).
+// Couette and Poiseuille (paper section 5.3): periodic in x, plates at y = lo and y = hi; profiles
+// at 4 (nu t)^(1/2) / L = 0.25, 0.5, 1, 1.5, 2 and at the end of the run (steady state).
 class ChannelAnalysis final : public Analysis<2> {
  public:
   ChannelAnalysis(bool couette, const Scene<2>& sc) : couette_(couette), sc_(sc) {
@@ -63,7 +63,8 @@ class ChannelAnalysis final : public Analysis<2> {
     const double t = s.time();
     const bool wanted = std::any_of(times_.begin(), times_.end(),
                                     [&](double x) { return near_time(t, x, s.last_dt()); });
-    const bool final = t >= sc_.end_time * (1 - 1e-12) || (sc_.max_steps > 0 && s.step_count() >= sc_.max_steps);
+    const bool final =
+        t >= sc_.end_time * (1 - 1e-12) || (sc_.max_steps > 0 && s.step_count() >= sc_.max_steps);
     if (!wanted && !final) return;
     // Row averages: particles binned by y into rows of the initial spacing.
     const int rows = std::max(1, static_cast<int>(std::lround(L_ / sc_.spacing)));
@@ -95,7 +96,7 @@ class ChannelAnalysis final : public Analysis<2> {
     std::vector<std::vector<double>> rows, err_rows;
     ChartSpec chart_;
     chart_.title = fmt::format("{} flow: u(y) at 4(nu t)^1/2 / L = 0.25 ... 2 and steady",
-                              couette_ ? "Couette" : "Poiseuille");
+                               couette_ ? "Couette" : "Poiseuille");
     chart_.x_label = "u / u_max (steady)";
     chart_.y_label = "y / L";
     double worst = 0;
@@ -121,16 +122,21 @@ class ChannelAnalysis final : public Analysis<2> {
       const double rel = emax / u_steady_max_;
       worst = std::max(worst, rel);
       err_rows.push_back({p.tau, p.time, emax, rel});
-      res.summary.push_back(fmt::format("  4(nu t)^1/2/L = {:6.3f} (t = {:.6g}): max |u_sph - u_exact| = {:.3e} = {:.3f} % of u_max",
-                                        p.tau, p.time, emax, 100 * rel));
-      res.figures[p.final ? "max_rel_error_final" : fmt::format("max_rel_error_tau_{:.2f}", p.tau)] = rel;
+      res.summary.push_back(
+          fmt::format("  4(nu t)^1/2/L = {:6.3f} (t = {:.6g}): max |u_sph - u_exact| = {:.3e} = "
+                      "{:.3f} % of u_max",
+                      p.tau, p.time, emax, 100 * rel));
+      res.figures[p.final ? "max_rel_error_final"
+                          : fmt::format("max_rel_error_tau_{:.2f}", p.tau)] = rel;
     }
     res.figures["max_rel_error"] = worst;
     io::write_csv(out / "profile.csv", {"tau", "time", "y", "u_sph", "u_exact"}, rows);
-    io::write_csv(out / "profile_errors.csv", {"tau", "time", "max_abs_error", "max_error_over_umax"}, err_rows);
+    io::write_csv(out / "profile_errors.csv",
+                  {"tau", "time", "max_abs_error", "max_error_over_umax"}, err_rows);
     res.charts.emplace_back(out / "profiles.png", std::move(chart_));
     res.summary.insert(res.summary.begin(),
-                       fmt::format("{} profiles against the analytic series (u_max = {:.6g}); written profile.csv, profile_errors.csv",
+                       fmt::format("{} profiles against the analytic series (u_max = {:.6g}); "
+                                   "written profile.csv, profile_errors.csv",
                                    couette_ ? "Couette" : "Poiseuille", u_steady_max_));
     return res;
   }
@@ -199,11 +205,14 @@ class Damping1D final : public Analysis<1> {
     io::write_csv(out / "density_rms.csv", {"time", "density_rms"}, rms);
     io::write_csv(out / "particle_velocity.csv", {"time", "u", "x"}, vel);
     const double nu = s.params().nu;
-    ChartSpec c1 = chart(fmt::format("Density rms (nu = {:g})", nu), "time", "density rms / rho0", {r});
-    ChartSpec c2 = chart(fmt::format("Velocity of particle {} (nu = {:g})", track_, nu), "time", "u", {v});
+    ChartSpec c1 =
+        chart(fmt::format("Density rms (nu = {:g})", nu), "time", "density rms / rho0", {r});
+    ChartSpec c2 =
+        chart(fmt::format("Velocity of particle {} (nu = {:g})", track_, nu), "time", "u", {v});
     res.charts.emplace_back(out / "density_rms.png", std::move(c1));
     res.charts.emplace_back(out / "particle_velocity.png", std::move(c2));
-    // Figures: rms at start and end; velocity amplitude in the first and the last quarter of the run.
+    // Figures: rms at start and end; velocity amplitude in the first and the last quarter of the
+    // run.
     const std::size_t n = rows_.size();
     auto amplitude = [&](std::size_t b, std::size_t e) {
       double a = 0;
@@ -234,7 +243,8 @@ class CavityAnalysis final : public Analysis<2> {
  public:
   CavityAnalysis(const io::Config& cfg, const Scene<2>& sc) : sc_(sc) {
     lid_ = sc.params.sides[1][1].velocity[0];
-    if (lid_ == 0) case_error(cfg, "boundary.y_hi.velocity", "the cavity analysis needs a moving lid (y_hi)");
+    if (lid_ == 0)
+      case_error(cfg, "boundary.y_hi.velocity", "the cavity analysis needs a moving lid (y_hi)");
     const double L = sc.params.domain.extent()[0];
     re_ = std::abs(lid_) * L / sc.params.nu;
   }
@@ -278,10 +288,13 @@ class CavityAnalysis final : public Analysis<2> {
     }
     io::write_csv(out / "centerline_u.csv", {"y", "u"}, cu);
     io::write_csv(out / "centerline_v.csv", {"x", "v"}, cv);
-    res.summary.push_back(fmt::format("cavity Re = {:g}: written centerline_u.csv, centerline_v.csv ({} outputs averaged)", re_, n_avg_));
+    res.summary.push_back(fmt::format(
+        "cavity Re = {:g}: written centerline_u.csv, centerline_v.csv ({} outputs averaged)", re_,
+        n_avg_));
 
     // Ghia's profiles at the 17 reference points.
-    const int col_re = std::abs(re_ - 100) < 1e-6 * 100 ? 100 : (std::abs(re_ - 1000) < 1e-6 * 1000 ? 1000 : 0);
+    const int col_re =
+        std::abs(re_ - 100) < 1e-6 * 100 ? 100 : (std::abs(re_ - 1000) < 1e-6 * 1000 ? 1000 : 0);
     Series us{"SPH", {}, {}, Series::Style::Line}, vs{"SPH", {}, {}, Series::Style::Line};
     for (std::size_t i = 0; i < pts.size(); ++i) {
       us.x.push_back(u_avg_[i] / n_avg_ / lid_);
@@ -289,8 +302,10 @@ class CavityAnalysis final : public Analysis<2> {
       vs.x.push_back(pts[i]);
       vs.y.push_back(v_avg_[i] / n_avg_ / lid_);
     }
-    ChartSpec cu_chart = chart(fmt::format("Cavity Re = {:g}: u on x = 0.5", re_), "u / U", "y", {us});
-    ChartSpec cv_chart = chart(fmt::format("Cavity Re = {:g}: v on y = 0.5", re_), "x", "v / U", {vs});
+    ChartSpec cu_chart =
+        chart(fmt::format("Cavity Re = {:g}: u on x = 0.5", re_), "u / U", "y", {us});
+    ChartSpec cv_chart =
+        chart(fmt::format("Cavity Re = {:g}: v on y = 0.5", re_), "x", "v / U", {vs});
     if (col_re != 0) {
       const auto ref_dir = reference_dir();
       const auto gu = io::read_csv(ref_dir / "ghia1982_u_vertical_centreline.csv");
@@ -326,26 +341,30 @@ class CavityAnalysis final : public Analysis<2> {
       }
       const double urms = std::sqrt(su2 / gu.rows.size()), vrms = std::sqrt(sv2 / gv.rows.size());
       io::write_csv(out / "ghia_comparison.csv", {"component", "coordinate", "ghia", "sph"}, cmp);
-      io::write_csv(out / "ghia_errors.csv", {"re", "u_rms", "u_max", "v_rms", "v_max"}, {{re_, urms, sumax, vrms, svmax}});
+      io::write_csv(out / "ghia_errors.csv", {"re", "u_rms", "u_max", "v_rms", "v_max"},
+                    {{re_, urms, sumax, vrms, svmax}});
       res.figures["u_rms_error"] = urms;
       res.figures["u_max_error"] = sumax;
       res.figures["v_rms_error"] = vrms;
       res.figures["v_max_error"] = svmax;
-      res.summary.push_back(fmt::format(
-          "  against Ghia et al. (17 points, units of the lid speed): u RMS {:.4f} max {:.4f};  v RMS {:.4f} max {:.4f}  (ghia_errors.csv)",
-          urms, sumax, vrms, svmax));
+      res.summary.push_back(
+          fmt::format("  against Ghia et al. (17 points, units of the lid speed): u RMS {:.4f} max "
+                      "{:.4f};  v RMS {:.4f} max {:.4f}  (ghia_errors.csv)",
+                      urms, sumax, vrms, svmax));
       cu_chart.series.push_back(std::move(gus));
       cv_chart.series.push_back(std::move(gvs));
     }
-    io::write_csv(out / "density_rms.csv", {"convective_time", "mesh_density_rms", "particle_density_rms"}, rms_);
+    io::write_csv(out / "density_rms.csv",
+                  {"convective_time", "mesh_density_rms", "particle_density_rms"}, rms_);
     Series rs{"density rms at the mesh cell centres / rho0", {}, {}, Series::Style::Line};
     for (const auto& r : rms_) {
       rs.x.push_back(r[0]);
       rs.y.push_back(r[1]);
     }
-    res.charts.emplace_back(out / "density_rms.png",
-                            chart(fmt::format("Cavity Re = {:g}: density rms ({})", re_, to_string(sc_.params.scheme)),
-                                  "t U / L", "density rms / rho0", {rs}));
+    res.charts.emplace_back(
+        out / "density_rms.png",
+        chart(fmt::format("Cavity Re = {:g}: density rms ({})", re_, to_string(sc_.params.scheme)),
+              "t U / L", "density rms / rho0", {rs}));
     if (!rms_.empty()) {
       res.figures["mesh_density_rms_final"] = rms_.back()[1];
       double mx = 0;
@@ -365,7 +384,8 @@ class CavityAnalysis final : public Analysis<2> {
     const auto& d = sc_.params.domain;
     for (int k = 0; k < 2; ++k)
       for (int s = 0; s < 2; ++s)
-        if (std::abs(x[k] - (s ? d.hi[k] : d.lo[k])) < 1e-12) return sc_.params.sides[k][s].velocity[comp];
+        if (std::abs(x[k] - (s ? d.hi[k] : d.lo[k])) < 1e-12)
+          return sc_.params.sides[k][s].velocity[comp];
     return value;
   }
   std::vector<double> samples() const {
@@ -373,7 +393,8 @@ class CavityAnalysis final : public Analysis<2> {
     for (int i = 0; i <= 128; ++i) t.push_back(i / 128.0);
     return t;
   }
-  std::pair<std::vector<double>, std::vector<double>> profiles(Solver<2>& s, const std::vector<double>& t) {
+  std::pair<std::vector<double>, std::vector<double>> profiles(Solver<2>& s,
+                                                               const std::vector<double>& t) {
     const auto& d = sc_.params.domain;
     std::vector<Vec<2>> pu, pv;
     for (double f : t) {
@@ -398,8 +419,9 @@ class CavityAnalysis final : public Analysis<2> {
 
 template <int D>
 [[noreturn]] void needs_dimension(const io::Config& cfg, int want) {
-  case_error(cfg, "case.analysis", fmt::format("'{}' needs a {}-D case (case.dimension = {})",
-                                                cfg.get_string("case.analysis"), want, D));
+  case_error(cfg, "case.analysis",
+             fmt::format("'{}' needs a {}-D case (case.dimension = {})",
+                         cfg.get_string("case.analysis"), want, D));
 }
 
 }  // namespace
@@ -409,14 +431,18 @@ std::unique_ptr<Analysis<D>> make_analysis(const io::Config& cfg, const Scene<D>
   const std::string name = cfg.get_string("case.analysis");
   if (name == "none") return std::make_unique<Analysis<D>>();
   if (name == "damping-1d") {
-    if constexpr (D == 1) return std::make_unique<Damping1D>(cfg, scene);
-    else needs_dimension<D>(cfg, 1);
+    if constexpr (D == 1)
+      return std::make_unique<Damping1D>(cfg, scene);
+    else
+      needs_dimension<D>(cfg, 1);
   }
   if constexpr (D == 2) {
     if (name == "couette" || name == "poiseuille") {
       if (scene.params.sides[0][0].kind != SideKind::Periodic)
-        case_error(cfg, "boundary.x_lo.kind", fmt::format("the {} analysis needs periodic x sides", name));
-      if (scene.params.nu <= 0) case_error(cfg, "fluid.viscosity", "must be > 0 for the analytic solution");
+        case_error(cfg, "boundary.x_lo.kind",
+                   fmt::format("the {} analysis needs periodic x sides", name));
+      if (scene.params.nu <= 0)
+        case_error(cfg, "fluid.viscosity", "must be > 0 for the analytic solution");
       return std::make_unique<ChannelAnalysis>(name == "couette", scene);
     }
     if (name == "cavity") return std::make_unique<CavityAnalysis>(cfg, scene);

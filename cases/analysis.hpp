@@ -16,8 +16,8 @@ namespace sph::cases {
 
 struct AnalysisResult {
   std::vector<std::pair<std::filesystem::path, render::ChartSpec>> charts;  // to draw
-  std::vector<std::string> summary;          // lines printed at the end of the run
-  std::map<std::string, double> figures;     // figures of merit (also written to summary.csv)
+  std::vector<std::string> summary;       // lines printed at the end of the run
+  std::map<std::string, double> figures;  // figures of merit (also written to summary.csv)
 };
 
 template <int D>

@@ -11,7 +11,8 @@ double couette_velocity(double y, double t, double L, double nu, double v0) {
   const double tau = nu * t / (L * L);
   if (tau < 0.05) {
     // Image series (paper eq. 5.1, written for the plate at y = L), fast at small times:
-    // u/v0 = sum_k erfc((2kL + s) / (2 sqrt(nu t))) - erfc((2(k+1)L - s) / (2 sqrt(nu t))), s = L - y.
+    // u/v0 = sum_k erfc((2kL + s) / (2 sqrt(nu t))) - erfc((2(k+1)L - s) / (2 sqrt(nu t))), s = L -
+    // y.
     const double s = L - y, d = 2.0 * std::sqrt(nu * t);
     double u = 0;
     for (int k = 0; k < 50; ++k) {
@@ -37,7 +38,8 @@ double poiseuille_velocity(double y, double t, double L, double nu, double f) {
   for (int n = 0; n < 4000; ++n) {
     const double k = 2.0 * n + 1.0;
     const double e = std::exp(-k * k * pi * pi * nu * t / (L * L));
-    const double term = 4.0 * f * L * L / (nu * pi * pi * pi * k * k * k) * std::sin(k * pi * y / L) * e;
+    const double term =
+        4.0 * f * L * L / (nu * pi * pi * pi * k * k * k) * std::sin(k * pi * y / L) * e;
     u -= term;
     if (e < 1e-18 || std::abs(term) < 1e-18 * std::abs(u)) break;
   }

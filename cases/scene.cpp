@@ -18,8 +18,11 @@ namespace {
 template <int D>
 Vec<D> vector_key(const io::Config& cfg, const std::string& key, bool exact_length) {
   const auto& a = cfg.get_array(key);
-  if (exact_length ? a.size() != static_cast<std::size_t>(D) : a.size() < static_cast<std::size_t>(D))
-    case_error(cfg, key, fmt::format("needs {} {} for a {}-D case, got {}", exact_length ? "exactly" : "at least", D, D, a.size()));
+  if (exact_length ? a.size() != static_cast<std::size_t>(D)
+                   : a.size() < static_cast<std::size_t>(D))
+    case_error(cfg, key,
+               fmt::format("needs {} {} for a {}-D case, got {}",
+                           exact_length ? "exactly" : "at least", D, D, a.size()));
   for (std::size_t k = D; k < a.size(); ++k)
     if (a[k] != 0.0)
       case_error(cfg, key, fmt::format("component {} must be zero in a {}-D case", k + 1, D));
@@ -44,16 +47,23 @@ Scene<D> build_scene(const io::Config& cfg) {
   sc.name = cfg.get_string("case.name");
   // The name becomes a folder under output/: a plain name only.
   const bool plain = !sc.name.empty() && sc.name != "." && sc.name != ".." &&
-                     sc.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                               "0123456789-_.") == std::string::npos;
+                     sc.name.find_first_not_of(
+                         "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                         "0123456789-_.") == std::string::npos;
   if (!plain)
-    case_error(cfg, "case.name", fmt::format("must be a plain name (letters, digits, '-', '_', '.'; not empty, no '/'), got '{}'", sc.name));
+    case_error(
+        cfg, "case.name",
+        fmt::format(
+            "must be a plain name (letters, digits, '-', '_', '.'; not empty, no '/'), got '{}'",
+            sc.name));
   auto& p = sc.params;
   p.domain.lo = vector_key<D>(cfg, "domain.lo", true);
   p.domain.hi = vector_key<D>(cfg, "domain.hi", true);
   for (int k = 0; k < D; ++k)
     if (!(p.domain.hi[k] > p.domain.lo[k]))
-      case_error(cfg, "domain.hi", fmt::format("must exceed domain.lo in every component (axis {} has size {})", k + 1, p.domain.hi[k] - p.domain.lo[k]));
+      case_error(cfg, "domain.hi",
+                 fmt::format("must exceed domain.lo in every component (axis {} has size {})",
+                             k + 1, p.domain.hi[k] - p.domain.lo[k]));
 
   double wall_speed = 0.0;
   for (int k = 0; k < D; ++k)
@@ -70,7 +80,8 @@ Scene<D> build_scene(const io::Config& cfg) {
       }
     }
   for (int k = 0; k < D; ++k) {
-    const bool lo = p.sides[k][0].kind == SideKind::Periodic, hi = p.sides[k][1].kind == SideKind::Periodic;
+    const bool lo = p.sides[k][0].kind == SideKind::Periodic,
+               hi = p.sides[k][1].kind == SideKind::Periodic;
     if (lo != hi)
       case_error(cfg, std::string("boundary.") + kSideNames[2 * k + (lo ? 1 : 0)] + ".kind",
                  "must be periodic because the opposite side is periodic");
@@ -90,12 +101,16 @@ Scene<D> build_scene(const io::Config& cfg) {
   sc.spacing = dx;
   // Refuse absurd sizes before any rounding or allocation.
   constexpr double kMaxParticles = 1e8;
-  const double wanted = layout == "random" && count > 0 ? static_cast<double>(count) : volume / std::pow(dx, D);
+  const double wanted =
+      layout == "random" && count > 0 ? static_cast<double>(count) : volume / std::pow(dx, D);
   if (!(wanted <= kMaxParticles))
-    case_error(cfg, spacing_key, fmt::format("asks for {:.3g} particles (limit {:.0e})", wanted, kMaxParticles));
+    case_error(cfg, spacing_key,
+               fmt::format("asks for {:.3g} particles (limit {:.0e})", wanted, kMaxParticles));
   for (int k = 0; k < D; ++k)
     if (ext[k] < dx)
-      case_error(cfg, "particles.spacing", fmt::format("{} is larger than the domain (axis {} has size {})", dx, k + 1, ext[k]));
+      case_error(
+          cfg, "particles.spacing",
+          fmt::format("{} is larger than the domain (axis {} has size {})", dx, k + 1, ext[k]));
   p.h = cfg.get_float("particles.h_factor") * dx;
 
   const double rho0 = cfg.get_float("fluid.density");
@@ -104,7 +119,9 @@ Scene<D> build_scene(const io::Config& cfg) {
   const auto& hole = cfg.get_array("particles.hole");
   const double hole_a = hole[0], hole_b = hole[1];
   if (hole_b < hole_a) case_error(cfg, "particles.hole", "needs a <= b");
-  auto in_hole = [&](const Vec<D>& x) { return hole_b > hole_a && x[0] >= hole_a && x[0] < hole_b; };
+  auto in_hole = [&](const Vec<D>& x) {
+    return hole_b > hole_a && x[0] >= hole_a && x[0] < hole_b;
+  };
 
   std::mt19937_64 rng(static_cast<std::uint64_t>(cfg.get_int("particles.seed")));
   std::uniform_real_distribution<double> uni(0.0, 1.0);
@@ -125,7 +142,10 @@ Scene<D> build_scene(const io::Config& cfg) {
       n[k] = std::max(1L, std::lround(ext[k] / dx));
       step[k] = ext[k] / static_cast<double>(n[k]);
       if (std::abs(step[k] - dx) > 1e-6 * dx)
-        case_error(cfg, spacing_key, fmt::format("spacing {} does not divide the domain size {} along axis {} (nearest fitting spacing {})", dx, ext[k], k + 1, step[k]));
+        case_error(cfg, spacing_key,
+                   fmt::format("spacing {} does not divide the domain size {} along axis {} "
+                               "(nearest fitting spacing {})",
+                               dx, ext[k], k + 1, step[k]));
       total *= n[k];
     }
     for (long i = 0; i < total; ++i) {
@@ -142,8 +162,8 @@ Scene<D> build_scene(const io::Config& cfg) {
   }
   if (pos.empty()) case_error(cfg, "particles.spacing", "the scene has no particles");
   // Equal masses; the total mass is rho0 times the domain volume, as if the hole were filled.
-  const double m = layout == "random" ? rho0 * volume / static_cast<double>(pos.size())
-                                      : rho0 * std::pow(dx, D);
+  const double m =
+      layout == "random" ? rho0 * volume / static_cast<double>(pos.size()) : rho0 * std::pow(dx, D);
   for (std::size_t i = 0; i < pos.size(); ++i)
     sc.particles.push_back(pos[i], Vec<D>::Zero(), m, rho0, 0, static_cast<std::int64_t>(i));
 
@@ -163,17 +183,21 @@ Scene<D> build_scene(const io::Config& cfg) {
   }
   p.velocity_scale = u_scale;
   const std::string scheme = cfg.get_string("scheme.name");
-  p.scheme = scheme == "wcsph" ? Scheme::Wcsph
-             : scheme == "projection" ? Scheme::Projection : Scheme::ProjectionDensity;
+  p.scheme = scheme == "wcsph"        ? Scheme::Wcsph
+             : scheme == "projection" ? Scheme::Projection
+                                      : Scheme::ProjectionDensity;
   p.eos = cfg.get_string("scheme.eos") == "isothermal" ? Eos::Isothermal : Eos::Tait;
   p.sound_speed = cfg.get_float("scheme.sound_speed");
   if (p.scheme == Scheme::Wcsph && p.sound_speed <= 0) {
     if (u_scale <= 0)
-      case_error(cfg, "scheme.sound_speed", "wcsph needs a sound speed: no velocity scale to derive it from (set it, or physics.velocity_scale)");
+      case_error(cfg, "scheme.sound_speed",
+                 "wcsph needs a sound speed: no velocity scale to derive it from (set it, or "
+                 "physics.velocity_scale)");
     p.sound_speed = 10.0 * u_scale;
   }
   if (!std::isfinite(p.sound_speed * p.sound_speed))
-    case_error(cfg, "scheme.sound_speed", fmt::format("{} is too large (c^2 overflows)", p.sound_speed));
+    case_error(cfg, "scheme.sound_speed",
+               fmt::format("{} is too large (c^2 overflows)", p.sound_speed));
   p.tait_gamma = cfg.get_float("scheme.tait_gamma");
   p.eta2_factor = cfg.get_float("scheme.eta2_factor");
   p.number_density = cfg.get_string("scheme.density") == "number-density";
@@ -192,9 +216,12 @@ Scene<D> build_scene(const io::Config& cfg) {
   sc.max_steps = static_cast<long>(cfg.get_int("time.max_steps"));
   sc.steady_tolerance = cfg.get_float("time.steady_tolerance");
   if (p.dt > 0 && p.dt > sc.end_time)
-    case_error(cfg, "time.dt", fmt::format("{} is longer than the run (time.end = {})", p.dt, sc.end_time));
+    case_error(cfg, "time.dt",
+               fmt::format("{} is longer than the run (time.end = {})", p.dt, sc.end_time));
   if (p.dt <= 0 && p.nu <= 0 && p.gravity.norm() <= 0 && u_scale <= 0 && p.scheme != Scheme::Wcsph)
-    case_error(cfg, "time.dt", "no stability limit applies (inviscid, no body force, no velocity scale): give a time step");
+    case_error(cfg, "time.dt",
+               "no stability limit applies (inviscid, no body force, no velocity scale): give a "
+               "time step");
   return sc;
 }
 

@@ -19,9 +19,9 @@ struct Scene {
   double steady_tolerance = 0.0;
 };
 
-// Builds the scene of a case file whose `case.dimension` is D. Throws io::CaseError naming the file,
-// the key and the reason for anything the schema alone cannot check (array lengths against the
-// dimension, periodic pairs, a spacing that does not fit the domain, ...).
+// Builds the scene of a case file whose `case.dimension` is D. Throws io::CaseError naming the
+// file, the key and the reason for anything the schema alone cannot check (array lengths against
+// the dimension, periodic pairs, a spacing that does not fit the domain, ...).
 template <int D>
 Scene<D> build_scene(const io::Config& cfg);
 

@@ -24,7 +24,8 @@ KeySpec num(std::string path, std::optional<double> def, std::string unit, std::
 }
 
 KeySpec integer(std::string path, std::optional<std::int64_t> def, std::string desc,
-                std::optional<double> min = std::nullopt, std::optional<double> max = std::nullopt) {
+                std::optional<double> min = std::nullopt,
+                std::optional<double> max = std::nullopt) {
   KeySpec k;
   k.path = std::move(path);
   k.type = ValueType::Int;
@@ -72,14 +73,17 @@ io::Schema make_schema() {
   s.add(text("case.name", std::nullopt, "Scene name; the default output folder is output/<name>/."))
       .add(integer("case.dimension", 2, "Number of space dimensions.", 1, 3))
       .add(text("case.description", "", "Free text describing the scene."))
-      .add(text("case.analysis", "none",
-                "Scene-specific comparison written at the end of the run: none; couette and "
-                "poiseuille (profiles against the analytic series); damping-1d (density rms and one "
-                "particle's velocity record); cavity (centre-line profiles against Ghia et al.).",
-                {"none", "couette", "poiseuille", "damping-1d", "cavity"}));
+      .add(
+          text("case.analysis", "none",
+               "Scene-specific comparison written at the end of the run: none; couette and "
+               "poiseuille (profiles against the analytic series); damping-1d (density rms and one "
+               "particle's velocity record); cavity (centre-line profiles against Ghia et al.).",
+               {"none", "couette", "poiseuille", "damping-1d", "cavity"}));
 
-  s.add(array("domain.lo", std::nullopt, "m", "Lower corner of the rectangular domain (one value per dimension)."))
-      .add(array("domain.hi", std::nullopt, "m", "Upper corner of the rectangular domain (one value per dimension)."));
+  s.add(array("domain.lo", std::nullopt, "m",
+              "Lower corner of the rectangular domain (one value per dimension)."))
+      .add(array("domain.hi", std::nullopt, "m",
+                 "Upper corner of the rectangular domain (one value per dimension)."));
 
   for (const char* side : kSideNames) {
     const std::string base = std::string("boundary.") + side;
@@ -96,7 +100,9 @@ io::Schema make_schema() {
   s.add(num("particles.spacing", 0.0, "m",
             "Initial particle spacing dx; 0 derives it from particles.count.", 0.0))
       .add(integer("particles.count", 0,
-                   "Number of particles (random layout) or of lattice cells over the domain volume (the spacing is then (volume/count)^(1/D)); 0: from the spacing.", 0))
+                   "Number of particles (random layout) or of lattice cells over the domain volume "
+                   "(the spacing is then (volume/count)^(1/D)); 0: from the spacing.",
+                   0))
       .add(text("particles.layout", "lattice",
                 "Initial positions: lattice (cell centres of a regular grid of spacing dx), random "
                 "(uniform pseudo-random) or jittered (one particle per lattice cell, displaced at "
@@ -108,20 +114,24 @@ io::Schema make_schema() {
       .add(integer("particles.seed", 1, "Seed of the pseudo-random generator (random layouts).", 0))
       .add(num("particles.h_factor", 1.3, "",
                "Smoothing length h as a multiple of the spacing (10-20 neighbours in 2-D need "
-               "about 1.2-1.5).", 0.5, false, 4.0))
+               "about 1.2-1.5).",
+               0.5, false, 4.0))
       .add(array("particles.hole", std::vector<double>{0.0, 0.0}, "m",
                  "An interval [a, b] along x left without particles (the paper's emptied cell); "
-                 "a = b: none.", 2));
+                 "a = b: none.",
+                 2));
 
   s.add(num("fluid.density", 1.0, "kg/m^3", "Reference density rho0.", 0.0, true))
-      .add(num("fluid.viscosity", std::nullopt, "m^2/s", "Kinematic viscosity nu (0: inviscid).", 0.0));
+      .add(num("fluid.viscosity", std::nullopt, "m^2/s", "Kinematic viscosity nu (0: inviscid).",
+               0.0));
 
   s.add(array("physics.body_force", std::vector<double>{0.0, 0.0, 0.0}, "m/s^2",
               "Body force per unit mass g (gravity or a driving pressure gradient)."))
       .add(num("physics.velocity_scale", 0.0, "m/s",
                "Expected maximum speed (lid speed, centre-line velocity); used by the CFL limit "
                "before the flow has developed, by the default sound speed and by the blow-up "
-               "check. 0: derived from the walls' speeds.", 0.0));
+               "check. 0: derived from the walls' speeds.",
+               0.0));
 
   s.add(text("scheme.name", "wcsph",
              "Time-stepping scheme: wcsph (weakly compressible, equation of state), projection "
@@ -141,13 +151,15 @@ io::Schema make_schema() {
                 "Density formula: summation rho_a = sum_b m_b W_ab (eq. 2.7) or number-density "
                 "rho_a = m_a sum_b W_ab (sharp density jumps between fluids).",
                 {"summation", "number-density"}))
-      .add(num("scheme.aux_spacing", 0.0, "m",
-               "Spacing of the auxiliary mesh of the pressure corrections; 0: the particle spacing.",
-               0.0))
+      .add(
+          num("scheme.aux_spacing", 0.0, "m",
+              "Spacing of the auxiliary mesh of the pressure corrections; 0: the particle spacing.",
+              0.0))
       .add(integer("scheme.projection_passes", 1,
                    "Passes of the divergence projection per step: each pass solves eq. (3.4) for "
                    "what the previous one left (the SPH divergence and the mesh Laplacian agree "
-                   "only to O((k h)^2)).", 1, 10))
+                   "only to O((k h)^2)).",
+                   1, 10))
       .add(text("scheme.density_matrix", "pcg",
                 "How the variable-coefficient matrix of eq. (3.12) is solved: pcg (conjugate "
                 "gradients preconditioned by the constant-coefficient factor) or refactor "
@@ -164,12 +176,14 @@ io::Schema make_schema() {
       .add(integer("time.max_steps", 0, "Stop after this many steps; 0: no limit.", 0))
       .add(num("time.steady_tolerance", 0.0, "1/s",
                "Stop at steady state once |dKE/dt| / KE stays below this over an output "
-               "interval; 0: run to time.end.", 0.0));
+               "interval; 0: run to time.end.",
+               0.0));
 
   s.add(text("output.dir", "", "Output folder; empty: output/<case.name>/ (sph run --out wins)."))
       .add(num("output.interval", 0.0, "s",
                "Simulated time between outputs (.vtu); 0: only the first and last states (plus "
-               "the analysis' own instants).", 0.0))
+               "the analysis' own instants).",
+               0.0))
       .add(integer("output.every", 0, "Steps between outputs; 0: by output.interval only.", 0))
       .add(integer("output.diagnostics_every", 1, "Steps between rows of diagnostics.csv.", 1))
       .add(flag("output.vtu", true, "Write particles_<step>.vtu files and particles.pvd."));
@@ -178,23 +192,27 @@ io::Schema make_schema() {
             "Simulated time between PNG frames in frames/; 0: by render.every only.", 0.0))
       .add(integer("render.every", 0, "Steps between frames; 0: by render.interval only.", 0))
       .add(flag("render.final", true, "Render a frame of the final state (2-D scenes)."))
-      .add(text("render.color_by", "speed", "Particle colouring.", {"speed", "pressure", "density", "phase"}))
+      .add(text("render.color_by", "speed", "Particle colouring.",
+                {"speed", "pressure", "density", "phase"}))
       .add(flag("render.glyphs", true, "Velocity arrows on a regular grid."))
       .add(flag("render.streamlines", true, "Streamlines of the interpolated velocity."))
-      .add(flag("render.stream_function", false, "Stream-function contours (cavity, paper Fig. 6)."))
+      .add(
+          flag("render.stream_function", false, "Stream-function contours (cavity, paper Fig. 6)."))
       .add(integer("render.width", 1024, "Frame width in pixels.", 64, 8192))
       .add(integer("render.height", 1024, "Frame height in pixels.", 64, 8192))
       .add(text("render.backend", "osmesa", "Off-screen OpenGL context.", {"osmesa", "egl"}));
 
   s.add(num("stability.max_speed", 0.0, "m/s",
-            "A particle faster than this is a blow-up; 0: 10 x the velocity scale (wcsph: 10 x the larger of the velocity scale and c).",
+            "A particle faster than this is a blow-up; 0: 10 x the velocity scale (wcsph: 10 x the "
+            "larger of the velocity scale and c).",
             0.0));
 
   s.add(integer("analysis.track_id", -1,
                 "damping-1d: id of the particle whose velocity is recorded; -1: the particle "
                 "nearest the hole.",
                 -1))
-      .add(flag("analysis.charts", true, "Write the analysis' charts (PNG) at the end of the run."));
+      .add(
+          flag("analysis.charts", true, "Write the analysis' charts (PNG) at the end of the run."));
   return s;
 }
 
@@ -204,7 +222,8 @@ std::string case_format_markdown() {
   return "# Case-file format\n\n"
          "Generated from the schema in `cases/schema.cpp` by `sph docs > cases/README.md`; do not "
          "edit by hand\n(the unit test CaseDocs.ReadmeIsGeneratedFromTheSchema fails when they "
-         "differ).\nEvery key, its type, unit, default and allowed range. A key without a default is "
+         "differ).\nEvery key, its type, unit, default and allowed range. A key without a default "
+         "is "
          "required.\nAny key can be overridden on the command line: "
          "`sph run CASE.toml --set section.key=value`.\n\n" +
          case_schema().markdown();

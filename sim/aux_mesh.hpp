@@ -1,5 +1,5 @@
-// The auxiliary mesh of the paper (sections 3, 4.1, 5.2): a cell-centred Cartesian mesh covering the
-// domain, on which the two pressure-correction Poisson problems are solved,
+// The auxiliary mesh of the paper (sections 3, 4.1, 5.2): a cell-centred Cartesian mesh covering
+// the domain, on which the two pressure-correction Poisson problems are solved,
 //   (3.4)   div( (1/rho) grad dP1 ) = (1/dt) div U*
 //   (3.12)  (1/rho0) div( (rho^n/rho0) grad dP2 ) = (2/dt^2) (1 - rho~/rho0)
 // Walls: zero normal derivative (homogeneous Neumann); periodic sides: periodic.
@@ -18,7 +18,8 @@ namespace sph {
 template <int D>
 class AuxMesh {
  public:
-  // Cells per axis = max(1, round(extent / target_spacing)); the actual spacing fills the box exactly.
+  // Cells per axis = max(1, round(extent / target_spacing)); the actual spacing fills the box
+  // exactly.
   AuxMesh(const Box<D>& domain, double target_spacing, const std::array<bool, D>& periodic);
 
   const Box<D>& domain() const { return domain_; }
@@ -63,8 +64,8 @@ class AuxMesh {
 
 // Solves div(beta grad phi) = q on an AuxMesh with second-order finite volumes (5-point stencil in
 // 2-D), beta given per cell and averaged to faces harmonically. The Neumann / periodic problem is
-// singular: the mean of q is removed (compatibility condition, integral of q = 0) and the constant is
-// fixed by making the mean of phi zero. SuiteSparse CHOLMOD does the factorisations.
+// singular: the mean of q is removed (compatibility condition, integral of q = 0) and the constant
+// is fixed by making the mean of phi zero. SuiteSparse CHOLMOD does the factorisations.
 template <int D>
 class PoissonSolver {
  public:
@@ -96,8 +97,8 @@ class PoissonSolver {
   // Counters, so tests can prove that factors are reused.
   int symbolic_analyses() const;
   int numeric_factorisations() const;
-  int last_iterations() const;      // CG iterations of the last solve (0 for a direct solve)
-  double last_residual() const;     // relative residual of the last solve
+  int last_iterations() const;   // CG iterations of the last solve (0 for a direct solve)
+  double last_residual() const;  // relative residual of the last solve
   // Nonzeros of the Cholesky factor (0 before the first factorisation); is it supernodal?
   double factor_nonzeros() const;
   bool factor_is_supernodal() const;

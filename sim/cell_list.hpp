@@ -1,10 +1,12 @@
-// Cell linked lists (paper section 4.2, after Hockney & Eastwood) on a mesh of cells at least 2h wide,
-// stored in the contiguous form: a counting sort by cell gives, per cell, the range of its particles
-// in `order` (cell c holds order[start[c]] .. order[start[c+1]-1]). The paper's fpc/spc arrays hold the
-// same lists as linked chains; the contiguous form walks memory in order and needs no pointer chasing.
+// Cell linked lists (paper section 4.2, after Hockney & Eastwood) on a mesh of cells at least 2h
+// wide, stored in the contiguous form: a counting sort by cell gives, per cell, the range of its
+// particles in `order` (cell c holds order[start[c]] .. order[start[c+1]-1]). The paper's fpc/spc
+// arrays hold the same lists as linked chains; the contiguous form walks memory in order and needs
+// no pointer chasing.
 //
-// The symmetric pair loop visits each pair within the cut-off once: the particles of a cell with the
-// subsequent particles of the same cell, then with the particles of half of the neighbouring cells.
+// The symmetric pair loop visits each pair within the cut-off once: the particles of a cell with
+// the subsequent particles of the same cell, then with the particles of half of the neighbouring
+// cells.
 #pragma once
 
 #include "types.hpp"
@@ -65,13 +67,12 @@ class CellList {
   const std::vector<std::int32_t>& order() const { return order_; }
   const std::vector<std::int32_t>& start() const { return start_; }
 
-  // Calls f(a, b, rab, r) once for every pair a != b with |x_a - x_b| < cutoff, where at least one of
-  // the two is real (index < n_real); a is always a real particle, rab = x_a - x_b, r = |rab|.
+  // Calls f(a, b, rab, r) once for every pair a != b with |x_a - x_b| < cutoff, where at least one
+  // of the two is real (index < n_real); a is always a real particle, rab = x_a - x_b, r = |rab|.
   // f is called from several OpenMP threads at once, never for two pairs sharing a particle at the
   // same time; it may write to the entries of a and b only.
   template <class F>
-  void for_each_pair(const std::vector<Vec<D>>& x, std::size_t n_real, double cutoff,
-                     F&& f) const {
+  void for_each_pair(const std::vector<Vec<D>>& x, std::size_t n_real, double cutoff, F&& f) const {
     const double cut2 = cutoff * cutoff;
     const auto stencil = half_stencil();
     auto visit = [&](std::int32_t i, std::int32_t j) {
@@ -131,10 +132,12 @@ class CellList {
     const double cut2 = cutoff * cutoff;
     std::array<int, D> lo, hi;
     for (int k = 0; k < D; ++k) {
-      lo[k] = std::clamp(static_cast<int>(std::floor((x[k] - cutoff - bounds_.lo[k]) * inv_size_[k])),
-                         0, dims_[k] - 1);
-      hi[k] = std::clamp(static_cast<int>(std::floor((x[k] + cutoff - bounds_.lo[k]) * inv_size_[k])),
-                         0, dims_[k] - 1);
+      lo[k] =
+          std::clamp(static_cast<int>(std::floor((x[k] - cutoff - bounds_.lo[k]) * inv_size_[k])),
+                     0, dims_[k] - 1);
+      hi[k] =
+          std::clamp(static_cast<int>(std::floor((x[k] + cutoff - bounds_.lo[k]) * inv_size_[k])),
+                     0, dims_[k] - 1);
     }
     std::array<int, D> ijk = lo;
     while (true) {
@@ -201,7 +204,8 @@ class CellList {
   std::vector<std::int32_t> order_;
 };
 
-// Reference for tests: every pair within the cut-off by brute force, same contract as for_each_pair.
+// Reference for tests: every pair within the cut-off by brute force, same contract as
+// for_each_pair.
 template <int D, class F>
 void for_each_pair_brute_force(const std::vector<Vec<D>>& x, std::size_t n_real, double cutoff,
                                F&& f) {

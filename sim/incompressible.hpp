@@ -1,5 +1,5 @@
-// The incompressible schemes' two pressure corrections on the auxiliary mesh (paper sections 3, 4.1).
-// Included by solver.cpp only: the corrector works on the solver's private state.
+// The incompressible schemes' two pressure corrections on the auxiliary mesh (paper sections
+// 3, 4.1). Included by solver.cpp only: the corrector works on the solver's private state.
 //
 // One step, eqs. (4.1)-(4.2) as written: U^{n+1} = U^n - dt sum_b F_ab - dt grad dP1 and
 // r^{n+1} = r^n + dt U^{n+1} - (dt^2/2) grad dP2 (per unit density), i.e.
@@ -33,7 +33,8 @@ template <int D>
 class IncompressibleCorrector {
  public:
   explicit IncompressibleCorrector(Solver<D>& s)
-      : s_(s), mesh_(s.params_.domain, mesh_spacing(s.params_), periodic_axes(s.params_)),
+      : s_(s),
+        mesh_(s.params_.domain, mesh_spacing(s.params_), periodic_axes(s.params_)),
         projection_(mesh_) {
     projection_.set_constant_coefficient(1.0);
     if (s.params_.scheme == Scheme::ProjectionDensity) {
@@ -97,7 +98,8 @@ class IncompressibleCorrector {
   }
 
   int numeric_factorisations() const {
-    return projection_.numeric_factorisations() + (density_ ? density_->numeric_factorisations() : 0);
+    return projection_.numeric_factorisations() +
+           (density_ ? density_->numeric_factorisations() : 0);
   }
 
   double mesh_divergence_rms() {
@@ -136,10 +138,9 @@ class IncompressibleCorrector {
 #pragma omp parallel for schedule(static) if (mesh_.size() >= kParallelThreshold)
     for (std::size_t c = 0; c < mesh_.size(); ++c) {
       double sum = 0;
-      s_.cells_.for_each_near(s_.ext_r_, mesh_.centre(c), s_.kernel_.support(),
-                              [&](int b, const Vec<D>&, double r) {
-                                sum += s_.ext_m_[b] * s_.kernel_.value(r);
-                              });
+      s_.cells_.for_each_near(
+          s_.ext_r_, mesh_.centre(c), s_.kernel_.support(),
+          [&](int b, const Vec<D>&, double r) { sum += s_.ext_m_[b] * s_.kernel_.value(r); });
       out[c] = sum;
     }
   }

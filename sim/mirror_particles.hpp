@@ -1,14 +1,14 @@
 // Mirror particles at walls and ghost copies at periodic sides (paper section 4.4).
 //
-// For every particle within `reach` (the kernel support 2h) of a flat wall, a mirror particle sits at
-// r_b' = 2 r_w - r_b with m_b' = m_b, rho_b' = rho_b, P_b' = P_b and, for a no-slip wall moving at U_w,
-// U_b' = 2 U_w - U_b (eq. 4.3 then gives U = U_w at the wall); a free-slip wall reverses only the normal
-// component. Periodic sides get shifted copies of the particles near the opposite side. Axes are done
-// in order and each axis also copies the ghosts made before it, so corners get the doubly mirrored
-// particle.
+// For every particle within `reach` (the kernel support 2h) of a flat wall, a mirror particle sits
+// at r_b' = 2 r_w - r_b with m_b' = m_b, rho_b' = rho_b, P_b' = P_b and, for a no-slip wall moving
+// at U_w, U_b' = 2 U_w - U_b (eq. 4.3 then gives U = U_w at the wall); a free-slip wall reverses
+// only the normal component. Periodic sides get shifted copies of the particles near the opposite
+// side. Axes are done in order and each axis also copies the ghosts made before it, so corners get
+// the doubly mirrored particle.
 //
-// A ghost's velocity is an affine function of its source's: u_ghost = sign .* u_source + offset, so the
-// ghosts follow any velocity field (U^n, U*) without rebuilding.
+// A ghost's velocity is an affine function of its source's: u_ghost = sign .* u_source + offset, so
+// the ghosts follow any velocity field (U^n, U*) without rebuilding.
 #pragma once
 
 #include "types.hpp"

@@ -12,13 +12,13 @@ namespace sph {
 
 template <int D>
 struct Particles {
-  std::vector<Vec<D>> r;           // positions
-  std::vector<Vec<D>> u;           // velocities
-  std::vector<double> m;           // masses
-  std::vector<double> rho;         // densities (eq. 2.7, or number-density form)
-  std::vector<double> p;           // pressures (physical pressure written to output)
-  std::vector<std::int32_t> phase; // fluid index, 0 for single-fluid scenes
-  std::vector<std::int64_t> id;    // unique, stable identifiers
+  std::vector<Vec<D>> r;            // positions
+  std::vector<Vec<D>> u;            // velocities
+  std::vector<double> m;            // masses
+  std::vector<double> rho;          // densities (eq. 2.7, or number-density form)
+  std::vector<double> p;            // pressures (physical pressure written to output)
+  std::vector<std::int32_t> phase;  // fluid index, 0 for single-fluid scenes
+  std::vector<std::int64_t> id;     // unique, stable identifiers
 
   std::size_t size() const { return r.size(); }
 

@@ -11,9 +11,12 @@ namespace sph {
 
 const char* to_string(Scheme s) {
   switch (s) {
-    case Scheme::Wcsph: return "wcsph";
-    case Scheme::Projection: return "projection";
-    case Scheme::ProjectionDensity: return "projection-density";
+    case Scheme::Wcsph:
+      return "wcsph";
+    case Scheme::Projection:
+      return "projection";
+    case Scheme::ProjectionDensity:
+      return "projection-density";
   }
   return "?";
 }
@@ -113,8 +116,7 @@ void Solver<D>::compute_density() {
   const std::size_t n = ps_.size();
   const bool nd = params_.number_density;
   sum_.assign(n, 0.0);
-  cells_.for_each_pair(ext_r_, n, kernel_.support(),
-                       DensitySum<D>{kernel_, ext_m_, sum_, n, nd});
+  cells_.for_each_pair(ext_r_, n, kernel_.support(), DensitySum<D>{kernel_, ext_m_, sum_, n, nd});
   const double w0 = kernel_.value(0.0);
   for (std::size_t a = 0; a < n; ++a)
     ps_.rho[a] = nd ? ps_.m[a] * (sum_[a] + w0) : sum_[a] + ps_.m[a] * w0;
@@ -149,8 +151,8 @@ void Solver<D>::compute_accelerations() {
   div_.assign(n, 0.0);
   const double eta2 = params_.eta2_factor * params_.h * params_.h;
   cells_.for_each_pair(ext_r_, n, kernel_.support(),
-                       MomentumSum<D>{kernel_, ext_u_, ext_m_, ext_rho_, ext_p_, ext_mu_, acc_, div_,
-                                      n, eta2, params_.scheme == Scheme::Wcsph});
+                       MomentumSum<D>{kernel_, ext_u_, ext_m_, ext_rho_, ext_p_, ext_mu_, acc_,
+                                      div_, n, eta2, params_.scheme == Scheme::Wcsph});
   for (std::size_t a = 0; a < n; ++a) {
     acc_[a] += params_.gravity;
     div_[a] /= ps_.rho[a];
@@ -167,7 +169,8 @@ TimeStepLimits Solver<D>::limits() const {
   if (params_.nu > 0) lim.viscous = params_.viscous_coefficient * h * h / params_.nu;
   const double g = params_.gravity.norm();
   if (g > 0) lim.body_force = params_.force_coefficient * std::sqrt(h / g);
-  if (params_.scheme == Scheme::Wcsph) lim.sound = params_.sound_coefficient * h / params_.sound_speed;
+  if (params_.scheme == Scheme::Wcsph)
+    lim.sound = params_.sound_coefficient * h / params_.sound_speed;
   return lim;
 }
 
@@ -182,8 +185,10 @@ void Solver<D>::wrap_periodic() {
     if (params_.sides[k][0].kind != SideKind::Periodic) continue;
     const double lo = params_.domain.lo[k], hi = params_.domain.hi[k], len = hi - lo;
     for (auto& x : ps_.r) {
-      if (x[k] < lo) x[k] += len;
-      else if (x[k] >= hi) x[k] -= len;
+      if (x[k] < lo)
+        x[k] += len;
+      else if (x[k] >= hi)
+        x[k] -= len;
     }
   }
 }
@@ -232,8 +237,10 @@ void Solver<D>::step(double dt) {
   ++step_;
   last_dt_ = dt;
   check_blow_up(dt);
-  if (neighbourhood_current_) refresh_ghost_velocities();
-  else build_neighbourhood();
+  if (neighbourhood_current_)
+    refresh_ghost_velocities();
+  else
+    build_neighbourhood();
   compute_density();
   compute_pressure();
   compute_diagnostics();
@@ -254,8 +261,10 @@ void Solver<D>::check_blow_up(double dt) {
   for (std::size_t a = 0; a < n; ++a)
     if (!ps_.r[a].allFinite() || !ps_.u[a].allFinite()) bad.push_back(a);
   if (!bad.empty())
-    fail("non-finite", std::to_string(bad.size()) + " particle(s) with non-finite position or "
-                       "velocity (first id " + std::to_string(ps_.id[bad[0]]) + ")");
+    fail("non-finite", std::to_string(bad.size()) +
+                           " particle(s) with non-finite position or "
+                           "velocity (first id " +
+                           std::to_string(ps_.id[bad[0]]) + ")");
   for (std::size_t a = 0; a < n; ++a)
     for (int k = 0; k < D; ++k) {
       const auto& s = params_.sides[k];
@@ -284,8 +293,8 @@ void Solver<D>::check_blow_up(double dt) {
   }
   if (!bad.empty()) {
     std::ostringstream d;
-    d << "runaway speed: " << bad.size() << " particle(s) faster than " << limit << " (max "
-      << vmax << ", first id " << ps_.id[bad[0]] << ")";
+    d << "runaway speed: " << bad.size() << " particle(s) faster than " << limit << " (max " << vmax
+      << ", first id " << ps_.id[bad[0]] << ")";
     fail("runaway-speed", d.str());
   }
 }
@@ -308,11 +317,12 @@ void Solver<D>::compute_diagnostics() {
   // impermeable-wall velocities of the mirrors (see IncompressibleCorrector::mesh_divergence).
   div_.assign(n, 0.0);
   impermeable_velocities(u_work_);
-  cells_.for_each_pair(ext_r_, n, kernel_.support(), [&](int a, int b, const Vec<D>& rab, double r) {
-    const double s = -(u_work_[a] - u_work_[b]).dot(kernel_.gradient(rab, r));
-    div_[a] += ext_m_[b] * s;
-    if (static_cast<std::size_t>(b) < n) div_[b] += ext_m_[a] * s;
-  });
+  cells_.for_each_pair(ext_r_, n, kernel_.support(),
+                       [&](int a, int b, const Vec<D>& rab, double r) {
+                         const double s = -(u_work_[a] - u_work_[b]).dot(kernel_.gradient(rab, r));
+                         div_[a] += ext_m_[b] * s;
+                         if (static_cast<std::size_t>(b) < n) div_[b] += ext_m_[a] * s;
+                       });
   double dsum = 0;
   for (std::size_t a = 0; a < n; ++a) {
     const double da = div_[a] / ps_.rho[a];
@@ -381,8 +391,8 @@ std::vector<Vec<D>> Solver<D>::interpolate_velocity(const std::vector<Vec<D>>& p
       num += vw * ext_u_[b];
       den += vw;
     });
-    out[i] = den > 0 ? Vec<D>(num / den)
-                     : Vec<D>::Constant(std::numeric_limits<double>::quiet_NaN());
+    out[i] =
+        den > 0 ? Vec<D>(num / den) : Vec<D>::Constant(std::numeric_limits<double>::quiet_NaN());
   }
   return out;
 }

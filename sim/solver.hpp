@@ -32,28 +32,29 @@ template <int D>
 struct SolverParams {
   Box<D> domain;
   Sides<D> sides;
-  double h = 0.0;         // smoothing length; kernel support 2h
-  double rho0 = 1.0;      // reference density
-  double nu = 0.0;        // kinematic viscosity (0: inviscid)
+  double h = 0.0;                   // smoothing length; kernel support 2h
+  double rho0 = 1.0;                // reference density
+  double nu = 0.0;                  // kinematic viscosity (0: inviscid)
   Vec<D> gravity = Vec<D>::Zero();  // body force per unit mass
   Scheme scheme = Scheme::Wcsph;
   Eos eos = Eos::Tait;
   double sound_speed = 0.0;  // wcsph only
   double tait_gamma = 7.0;
-  double eta2_factor = 0.01;     // eta^2 = eta2_factor h^2 in Morris' viscosity (2.10)
-  bool number_density = false;   // rho_a = m_a sum_b W_ab instead of eq. (2.7)
+  double eta2_factor = 0.01;    // eta^2 = eta2_factor h^2 in Morris' viscosity (2.10)
+  bool number_density = false;  // rho_a = m_a sum_b W_ab instead of eq. (2.7)
 
-  double dt = 0.0;               // fixed time step; 0 picks it from the stability limits each step
-  double velocity_scale = 0.0;   // expected |U|max (lid speed, ...), used by the CFL limit
-  double cfl_coefficient = 0.25;       // dt <= 0.25 h / |U|max
+  double dt = 0.0;                // fixed time step; 0 picks it from the stability limits each step
+  double velocity_scale = 0.0;    // expected |U|max (lid speed, ...), used by the CFL limit
+  double cfl_coefficient = 0.25;  // dt <= 0.25 h / |U|max
   double viscous_coefficient = 0.125;  // dt <= 0.125 h^2 / nu
   double force_coefficient = 0.25;     // dt <= 0.25 (h / |g|)^(1/2)
   double sound_coefficient = 0.25;     // dt <= 0.25 h / c (wcsph)
-  double max_speed = 0.0;        // a speed above this is a blow-up (0: automatic)
+  double max_speed = 0.0;              // a speed above this is a blow-up (0: automatic)
 
-  double aux_spacing = 0.0;      // auxiliary mesh spacing (incompressible schemes)
-  int projection_passes = 1;     // passes of the projection (3.4) per step (fixed-point iteration)
-  bool refactor_density_matrix = false;  // (3.12): refactor per step instead of PCG with fixed factor
+  double aux_spacing = 0.0;   // auxiliary mesh spacing (incompressible schemes)
+  int projection_passes = 1;  // passes of the projection (3.4) per step (fixed-point iteration)
+  bool refactor_density_matrix =
+      false;  // (3.12): refactor per step instead of PCG with fixed factor
 };
 
 // The stability limits of the explicit step (DESIGN.md section 2); +inf where not applicable.
@@ -67,10 +68,11 @@ struct TimeStepLimits {
 };
 
 struct Diagnostics {
-  double kinetic_energy = 0.0;   // sum 1/2 m |U|^2
-  double density_rms = 0.0;      // std. deviation of the particle densities / rho0
-  double mesh_density_rms = 0.0; // std. deviation at the auxiliary-mesh cell centres / rho0 (Fig. 4)
-  double divergence_rms = 0.0;   // rms of the SPH velocity divergence at the particles
+  double kinetic_energy = 0.0;  // sum 1/2 m |U|^2
+  double density_rms = 0.0;     // std. deviation of the particle densities / rho0
+  double mesh_density_rms =
+      0.0;                      // std. deviation at the auxiliary-mesh cell centres / rho0 (Fig. 4)
+  double divergence_rms = 0.0;  // rms of the SPH velocity divergence at the particles
   double max_speed = 0.0;
 };
 
@@ -79,12 +81,15 @@ class BlowUp : public std::runtime_error {
  public:
   BlowUp(const std::string& what, long step, double time, std::string check,
          std::vector<std::size_t> particles)
-      : std::runtime_error(what), step(step), time(time), check(std::move(check)),
+      : std::runtime_error(what),
+        step(step),
+        time(time),
+        check(std::move(check)),
         particles(std::move(particles)) {}
   long step;
   double time;
-  std::string check;                  // "non-finite", "escaped", "runaway-speed"
-  std::vector<std::size_t> particles; // offending particle indices
+  std::string check;                   // "non-finite", "escaped", "runaway-speed"
+  std::vector<std::size_t> particles;  // offending particle indices
 };
 
 template <int D>

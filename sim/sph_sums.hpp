@@ -1,6 +1,7 @@
 // The pair interactions of the SPH sums, each a small evaluator run by the one symmetric pair loop
-// (CellList::for_each_pair). Index a is always a real particle; b may be a ghost (mirror or periodic
-// copy), in which case only a accumulates. Arrays are indexed over reals followed by ghosts.
+// (CellList::for_each_pair). Index a is always a real particle; b may be a ghost (mirror or
+// periodic copy), in which case only a accumulates. Arrays are indexed over reals followed by
+// ghosts.
 #pragma once
 
 #include "kernel.hpp"
@@ -40,7 +41,7 @@ struct MomentumSum {
   const std::vector<double>& p;
   const std::vector<double>& mu;  // dynamic viscosity per particle
   std::vector<Vec<D>>& acc;
-  std::vector<double>& div;       // accumulates sum_b m_b U_ba . grad W (divide by rho_a after)
+  std::vector<double>& div;  // accumulates sum_b m_b U_ba . grad W (divide by rho_a after)
   std::size_t n_real;
   double eta2;
   bool with_pressure;

@@ -18,8 +18,8 @@ TEST(CaseDocs, ReadmeIsGeneratedFromTheSchema) {
   std::ifstream in(kSource / "cases" / "README.md");
   std::stringstream ss;
   ss << in.rdbuf();
-  EXPECT_EQ(ss.str(), case_format_markdown())
-      << "cases/README.md is stale: regenerate it with `build/release/app/sph docs > cases/README.md`";
+  EXPECT_EQ(ss.str(), case_format_markdown()) << "cases/README.md is stale: regenerate it with "
+                                                 "`build/release/app/sph docs > cases/README.md`";
 }
 
 TEST(CaseDocs, EveryShippedCaseLoadsAndBuilds) {

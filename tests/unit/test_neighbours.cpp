@@ -1,5 +1,5 @@
-// Neighbour search: the cell-list pair loop finds exactly the pairs the brute-force loop finds, each
-// once, on random sets with and without periodic sides and walls (ghosts included).
+// Neighbour search: the cell-list pair loop finds exactly the pairs the brute-force loop finds,
+// each once, on random sets with and without periodic sides and walls (ghosts included).
 #include "sim/cell_list.hpp"
 #include "sim/mirror_particles.hpp"
 

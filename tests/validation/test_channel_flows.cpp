@@ -20,7 +20,8 @@ void check_channel(const std::string& scene) {
   ASSERT_GE(col, 0);
   for (const auto& row : errors.rows) {
     EXPECT_LT(row[col], kTolerance) << scene << " at 4(nu t)^1/2/L = " << row[0];
-    ::testing::Test::RecordProperty(scene + "_tau_" + std::to_string(row[0]), std::to_string(row[col]));
+    ::testing::Test::RecordProperty(scene + "_tau_" + std::to_string(row[0]),
+                                    std::to_string(row[col]));
   }
 }
 
