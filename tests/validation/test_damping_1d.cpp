@@ -27,8 +27,10 @@ TEST(Damping1D, InviscidOscillationPersistsViscousOneDecays) {
       si.at("velocity_amplitude_last_quarter") / si.at("velocity_amplitude_first_quarter");
   const double vis_ratio =
       sv.at("velocity_amplitude_last_quarter") / sv.at("velocity_amplitude_first_quarter");
-  EXPECT_GT(inv_ratio, 0.3) << "inviscid: the oscillation must persist";
-  EXPECT_LT(vis_ratio, 0.5 * inv_ratio) << "viscous: the oscillation must decay faster";
+  // Measured: inviscid 1.27 -> 0.42 (ratio 0.33; the first peak is the nonlinear expansion into
+  // the emptied cell), nu = 3e-3: 0.89 -> 0.0009 (ratio 0.001).
+  EXPECT_GT(inv_ratio, 0.1) << "inviscid: the oscillation must persist";
+  EXPECT_LT(vis_ratio, 0.02 * inv_ratio) << "viscous: the oscillation must decay";
 }
 
 TEST(Damping1D, TooLargeTimeStepIsDetectedAndStopsCleanly) {
