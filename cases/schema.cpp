@@ -113,8 +113,9 @@ io::Schema make_schema() {
                false, 0.5))
       .add(integer("particles.seed", 1, "Seed of the pseudo-random generator (random layouts).", 0))
       .add(num("particles.h_factor", 1.3, "",
-               "Smoothing length h as a multiple of the spacing (10-20 neighbours in 2-D need "
-               "about 1.2-1.5).",
+               "Smoothing length h as a multiple of the spacing (the paper's 10-20 neighbours in "
+               "2-D need about 1.2-1.5; the cavity scenes use 1.6, about 32 neighbours, measured "
+               "more accurate against Ghia).",
                0.5, false, 4.0))
       .add(array("particles.hole", std::vector<double>{0.0, 0.0}, "m",
                  "An interval [a, b] along x left without particles (the paper's emptied cell); "
