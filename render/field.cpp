@@ -41,49 +41,19 @@ ParticleInterpolator::ParticleInterpolator(const ParticleView<2>& view, double h
       if (view.m[b] > 0.0 && view.rho[b] > 0.0) volume_[b] = view.m[b] / view.rho[b];
     }
   }
-  // Cell list with cells of the kernel support over the bounding box of domain and particles.
-  Vec<2> lo = view.domain.lo, hi = view.domain.hi;
+  // The solver's cell list, cells of the kernel support over the box of domain and particles.
+  Box<2> bounds = view.domain;
   for (const auto& r : view.r) {
-    lo = lo.cwiseMin(r);
-    hi = hi.cwiseMax(r);
+    bounds.lo = bounds.lo.cwiseMin(r);
+    bounds.hi = bounds.hi.cwiseMax(r);
   }
-  lo_ = lo;
-  cell_ = kernel_.support();
-  cx_ = std::max(1, static_cast<int>(std::floor((hi.x() - lo.x()) / cell_)) + 1);
-  cy_ = std::max(1, static_cast<int>(std::floor((hi.y() - lo.y()) / cell_)) + 1);
-  std::vector<int> cell_of(n);
-  start_.assign(static_cast<std::size_t>(cx_) * cy_ + 1, 0);
-  for (std::size_t b = 0; b < n; ++b) {
-    const int i = std::clamp(static_cast<int>((view.r[b].x() - lo.x()) / cell_), 0, cx_ - 1);
-    const int j = std::clamp(static_cast<int>((view.r[b].y() - lo.y()) / cell_), 0, cy_ - 1);
-    cell_of[b] = i + cx_ * j;
-    ++start_[cell_of[b] + 1];
-  }
-  for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
-  order_.resize(n);
-  std::vector<int> fill(start_.begin(), start_.end() - 1);
-  for (std::size_t b = 0; b < n; ++b) order_[fill[cell_of[b]]++] = static_cast<int>(b);
+  positions_.assign(view.r.begin(), view.r.end());
+  cells_.build(positions_, bounds, kernel_.support());
 }
 
 Vec<2> ParticleInterpolator::velocity(const Vec<2>& x, double* weight) const {
-  const int ci = static_cast<int>(std::floor((x.x() - lo_.x()) / cell_));
-  const int cj = static_cast<int>(std::floor((x.y() - lo_.y()) / cell_));
-  const double support2 = kernel_.support() * kernel_.support();
   Vec<2> sum = Vec<2>::Zero();
-  double wsum = 0.0;
-  for (int j = std::max(0, cj - 1); j <= std::min(cy_ - 1, cj + 1); ++j) {
-    for (int i = std::max(0, ci - 1); i <= std::min(cx_ - 1, ci + 1); ++i) {
-      const int c = i + cx_ * j;
-      for (int k = start_[c]; k < start_[c + 1]; ++k) {
-        const int b = order_[k];
-        const double r2 = (x - view_.r[b]).squaredNorm();
-        if (r2 >= support2) continue;
-        const double w = volume_[b] * kernel_.value(std::sqrt(r2));
-        sum += w * view_.u[b];
-        wsum += w;
-      }
-    }
-  }
+  const double wsum = gather(x, [&](int b, double w) { sum += w * view_.u[b]; });
   if (weight != nullptr) *weight = wsum;
   return wsum > 0.0 ? Vec<2>(sum / wsum) : Vec<2>::Zero();
 }
@@ -102,27 +72,12 @@ std::vector<double> ParticleInterpolator::scalar(const Grid2& grid, std::span<co
   if (values.size() != view_.size()) {
     throw std::invalid_argument("ParticleInterpolator::scalar: one value per particle expected");
   }
-  const double support2 = kernel_.support() * kernel_.support();
   std::vector<double> out(grid.size(), outside);
   for (int gj = 0; gj < grid.ny; ++gj) {
     for (int gi = 0; gi < grid.nx; ++gi) {
-      const Vec<2> x = grid.node(gi, gj);
-      const int ci = static_cast<int>(std::floor((x.x() - lo_.x()) / cell_));
-      const int cj = static_cast<int>(std::floor((x.y() - lo_.y()) / cell_));
-      double sum = 0.0, wsum = 0.0;
-      for (int j = std::max(0, cj - 1); j <= std::min(cy_ - 1, cj + 1); ++j) {
-        for (int i = std::max(0, ci - 1); i <= std::min(cx_ - 1, ci + 1); ++i) {
-          const int c = i + cx_ * j;
-          for (int k = start_[c]; k < start_[c + 1]; ++k) {
-            const int b = order_[k];
-            const double r2 = (x - view_.r[b]).squaredNorm();
-            if (r2 >= support2) continue;
-            const double w = volume_[b] * kernel_.value(std::sqrt(r2));
-            sum += w * values[b];
-            wsum += w;
-          }
-        }
-      }
+      double sum = 0.0;
+      const double wsum =
+          gather(grid.node(gi, gj), [&](int b, double w) { sum += w * values[b]; });
       if (wsum > 0.0) out[gi + static_cast<std::size_t>(grid.nx) * gj] = sum / wsum;
     }
   }

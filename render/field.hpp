@@ -8,6 +8,7 @@
 #include <span>
 #include <vector>
 
+#include "sim/cell_list.hpp"
 #include "sim/kernel.hpp"
 #include "sim/particles.hpp"
 
@@ -49,14 +50,24 @@ class ParticleInterpolator {
   double h() const { return kernel_.h(); }
 
  private:
+  // Calls f(b, V_b W(x - r_b)) for every particle within the support of x; returns the sum of
+  // the weights (the Shepard denominator).
+  template <class F>
+  double gather(const Vec<2>& x, F&& f) const {
+    double wsum = 0.0;
+    cells_.for_each_near(positions_, x, kernel_.support(), [&](int b, const Vec<2>&, double r) {
+      const double w = volume_[b] * kernel_.value(r);
+      f(b, w);
+      wsum += w;
+    });
+    return wsum;
+  }
+
   const ParticleView<2>& view_;
   CubicSpline<2> kernel_;
   std::vector<double> volume_;
-  Vec<2> lo_;
-  double cell_ = 1.0;
-  int cx_ = 1, cy_ = 1;
-  std::vector<int> start_;  // cx*cy + 1 offsets into order_
-  std::vector<int> order_;  // particle indices sorted by cell
+  std::vector<Vec<2>> positions_;
+  CellList<2> cells_;
 };
 
 // Stream function psi with u = d psi/dy, v = -d psi/dx on a closed box: solves

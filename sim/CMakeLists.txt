@@ -3,7 +3,8 @@
 # Header-only basics every other layer may use (types, kernel, particle arrays and views).
 add_library(sph_core INTERFACE)
 target_include_directories(sph_core INTERFACE ${PROJECT_SOURCE_DIR})
-target_link_libraries(sph_core INTERFACE Eigen3::Eigen)
+# OpenMP: the pair loop in cell_list.hpp is parallel, so every user of the headers compiles with it.
+target_link_libraries(sph_core INTERFACE Eigen3::Eigen OpenMP::OpenMP_CXX)
 
 # The auxiliary mesh and its Poisson solvers (paper section 3, eqs. 3.4 and 3.12).
 # Debian 12's SuiteSparse 5.12 ships neither CMake config nor pkg-config files: find it by hand.
@@ -22,4 +23,4 @@ add_library(sph_sim STATIC
   types.cpp
   solver.cpp
 )
-target_link_libraries(sph_sim PUBLIC sph_core sph_aux_mesh OpenMP::OpenMP_CXX PRIVATE sph_warnings)
+target_link_libraries(sph_sim PUBLIC sph_core sph_aux_mesh PRIVATE sph_warnings)
