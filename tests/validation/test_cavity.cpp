@@ -57,3 +57,35 @@ TEST(CavityRe1, DensityCorrectionHoldsThePlateauWithoutItTheRmsGrows) {
 
 }  // namespace
 }  // namespace sph::testing
+
+namespace sph::testing {
+namespace {
+
+// Rendering reads a const view of the particle arrays: a run with frames every few steps writes
+// byte-identical particle output to a run without any.
+TEST(CavityRendering, FramesDoNotChangeTheSolution) {
+  const auto with = fresh_dir("cavity-frames"), without = fresh_dir("cavity-noframes");
+  const std::vector<std::string> args{"particles.spacing=0.05", "time.end=0.5",
+                                      "output.interval=0.25", "render.every=5",
+                                      "analysis.charts=false"};
+  ASSERT_EQ(run_case("cavity-re100.toml", with, args, /*render=*/true), 0);
+  ASSERT_EQ(run_case("cavity-re100.toml", without, args, /*render=*/false), 0);
+  int frames = 0;
+  for (const auto& e : std::filesystem::directory_iterator(with / "frames"))
+    frames += e.is_regular_file();
+  EXPECT_GE(frames, 5);
+  int compared = 0;
+  for (const auto& e : std::filesystem::directory_iterator(without)) {
+    if (e.path().extension() != ".vtu") continue;
+    std::ifstream a(e.path(), std::ios::binary), b(with / e.path().filename(), std::ios::binary);
+    std::stringstream sa, sb;
+    sa << a.rdbuf();
+    sb << b.rdbuf();
+    EXPECT_EQ(sa.str(), sb.str()) << e.path().filename();
+    ++compared;
+  }
+  EXPECT_GE(compared, 3);
+}
+
+}  // namespace
+}  // namespace sph::testing
