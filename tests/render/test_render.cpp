@@ -134,15 +134,22 @@ TEST(RenderCompare, IdenticalImagesMatchAndTinyNoiseIsTolerated) {
 TEST(RenderFrame, DeterministicAndReusable) {
   FrameRenderer renderer(base_options("density", "determinism"));
   const Particles<2> ps = shear_flow(30);
-  const fs::path a = output_dir() / "det_a.png", b = output_dir() / "det_b.png";
+  // A folder of its own: other render tests write into output_dir() concurrently under ctest -j.
+  const fs::path dir = output_dir() / "determinism";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path a = dir / "det_a.png", b = dir / "det_b.png";
   renderer.render(view_of(ps, 1.0, 10), a);
   renderer.render(view_of(ps, 1.0, 10), b);
   const Difference d = compare(read_png(a), read_png(b));
   EXPECT_EQ(d.max_channel, 0) << describe(d);
   // Atomic write: nothing but the final files in the folder.
-  for (const auto& entry : fs::directory_iterator(output_dir())) {
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
     EXPECT_EQ(entry.path().string().find(".tmp"), std::string::npos) << entry.path();
+    ++files;
   }
+  EXPECT_EQ(files, 2);
   EXPECT_FALSE(renderer.context_info().empty());
   EXPECT_GT(renderer.last_timings().total, 0.0);
   std::cout << "context: " << renderer.context_info() << "\n";
