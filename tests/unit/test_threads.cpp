@@ -1,0 +1,56 @@
+// Same input, same output bits, whatever the thread count: the row-coloured pair loop gives every
+// particle its contributions in the same order with one thread or several.
+#include "sim/solver.hpp"
+
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cstring>
+
+namespace sph {
+namespace {
+
+Particles<2> lattice(int n) {
+  Particles<2> ps;
+  const double dx = 1.0 / n;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i)
+      ps.push_back(Vec<2>((i + 0.5) * dx, (j + 0.5) * dx), Vec<2>::Zero(), dx * dx, 1.0, 0,
+                   j * n + i);
+  return ps;
+}
+
+Particles<2> run(int threads, Scheme scheme) {
+  const int n = 72;  // 5184 particles: above the threshold where loops go parallel
+  SolverParams<2> p;
+  p.h = 1.6 / n;
+  p.nu = 0.01;
+  p.scheme = scheme;
+  p.sound_speed = 10;
+  p.velocity_scale = 1;
+  p.sides[1][1].velocity = Vec<2>(1, 0);
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  Solver<2> s(p, lattice(n));
+  for (int k = 0; k < 8; ++k) s.step();
+  omp_set_num_threads(saved);
+  return s.particles();
+}
+
+bool same_bits(const Particles<2>& a, const Particles<2>& b) {
+  auto eq = [](const auto& x, const auto& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
+  };
+  return eq(a.r, b.r) && eq(a.u, b.u) && eq(a.rho, b.rho) && eq(a.p, b.p);
+}
+
+TEST(Threads, ProjectionDensityIsBitIdenticalForOneAndTwoThreads) {
+  EXPECT_TRUE(same_bits(run(1, Scheme::ProjectionDensity), run(2, Scheme::ProjectionDensity)));
+}
+
+TEST(Threads, WcsphIsBitIdenticalForOneAndThreeThreads) {
+  EXPECT_TRUE(same_bits(run(1, Scheme::Wcsph), run(3, Scheme::Wcsph)));
+}
+
+}  // namespace
+}  // namespace sph
