@@ -1,7 +1,9 @@
 // HDF5 checkpoints: bit-exact round trip, atomic writes, refusal of corrupt or mismatched files.
 #include <gtest/gtest.h>
+
 #include <hdf5.h>
 #include <unistd.h>
+#include "temp_dir_test.hpp"
 
 #include <cmath>
 #include <cstdint>
@@ -155,23 +157,11 @@ class H5Edit {
 };
 
 // A fresh folder per test, removed afterwards.
-class CheckpointTest : public ::testing::Test {
+class CheckpointTest : public sph::testing::TempDirTest {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() / (std::string("sph_ckpt_") + info->test_suite_name() + "_" +
-                                        info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    TempDirTest::SetUp();
     file_ = dir_ / "checkpoint.h5";
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  static std::string slurp(const fs::path& f) {
-    std::ifstream in(f, std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
   }
   std::vector<std::string> names() const {
     std::vector<std::string> out;
@@ -194,7 +184,7 @@ class CheckpointTest : public ::testing::Test {
     EXPECT_EQ(printed, "") << "HDF5 printed its error stack";
   }
 
-  fs::path dir_, file_;
+  fs::path file_;
 };
 
 // ---------------------------------------------------------------------------------------------

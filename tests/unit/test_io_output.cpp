@@ -1,6 +1,8 @@
 // Output files: .vtu round trip, .pvd series, atomic writes, CSV.
 #include <gtest/gtest.h>
+
 #include <unistd.h>
+#include "temp_dir_test.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -19,23 +21,8 @@ using sph::io::IoError;
 #define EXPECT_HAS(msg, part) EXPECT_NE(std::string(msg).find(part), std::string::npos) << (msg)
 
 // A fresh folder per test, removed afterwards.
-class IoTest : public ::testing::Test {
+class IoTest : public sph::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           (std::string("sph_io_") + info->name() + "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  static std::string slurp(const fs::path& f) {
-    std::ifstream in(f, std::ios::binary);
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
   // Names in dir_ other than the expected ones (temporary files left behind, for instance).
   std::vector<std::string> temp_files() const {
     std::vector<std::string> out;
@@ -47,8 +34,6 @@ class IoTest : public ::testing::Test {
     }
     return out;
   }
-
-  fs::path dir_;
 };
 
 template <int D>
