@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
                   "Override a case key: --set fluid.viscosity=0.01 (repeatable)")
       ->take_all();
   run->add_flag("--quiet,-q", opt.quiet, "Print only warnings, errors and the final summary");
+  std::string restart;
+  run->add_option("--restart", restart, "Continue the run saved in this checkpoint (checkpoint.h5)");
   bool no_render = false;
   run->add_flag("--no-render", no_render, "Write no PNG frames or charts");
 
@@ -66,6 +68,7 @@ int main(int argc, char** argv) {
     return code == 0 ? 0 : sph::app::kBadInput;
   }
   if (!out.empty()) opt.out_dir = out;
+  if (!restart.empty()) opt.restart = restart;
   opt.render = !no_render;
   if (*run) return sph::app::run(opt);
   if (*chk) return sph::app::check(opt);

@@ -5,6 +5,7 @@
 #include "cases/analysis.hpp"
 #include "cases/scene.hpp"
 #include "cases/schema.hpp"
+#include "io/checkpoint.hpp"
 #include "io/config.hpp"
 #include "io/output.hpp"
 #include "render/render.hpp"
@@ -96,17 +97,74 @@ void write_offenders(const fs::path& file, const Solver<D>& s, const BlowUp& b) 
   io::write_csv(file, header, rows);
 }
 
+template <int D>
+io::Checkpoint make_checkpoint(const Solver<D>& s, const io::Config& cfg) {
+  io::Checkpoint c;
+  c.dimension = D;
+  c.scene = cfg.get_string("case.name");
+  c.case_text = cfg.to_toml();
+  c.program_version = "sph 0.1.0";
+  c.time = s.time();
+  c.step = s.step_count();
+  c.dt = s.last_dt();
+  const auto& ps = s.particles();
+  for (std::size_t a = 0; a < ps.size(); ++a)
+    for (int k = 0; k < D; ++k) {
+      c.r.push_back(ps.r[a][k]);
+      c.u.push_back(ps.u[a][k]);
+    }
+  c.m = ps.m;
+  c.rho = ps.rho;
+  c.p = ps.p;
+  c.phase = ps.phase;
+  c.id = ps.id;
+  c.next_id = ps.size() ? *std::max_element(ps.id.begin(), ps.id.end()) + 1 : 0;
+  c.scalars["wall_reflections"] = static_cast<double>(s.wall_reflections());
+  return c;
+}
+
+// The particles of a checkpoint, refused unless it belongs to this scene and dimension.
+template <int D>
+Particles<D> particles_from(const io::Checkpoint& c, const fs::path& file, const io::Config& cfg) {
+  const std::string scene = cfg.get_string("case.name");
+  if (c.dimension != D)
+    throw io::IoError(fmt::format("checkpoint '{}': a {}-D run, but the case '{}' is {}-D",
+                                  file.string(), c.dimension, cfg.origin(), D));
+  if (c.scene != scene)
+    throw io::IoError(fmt::format("checkpoint '{}': saved by scene '{}', not '{}' ({})",
+                                  file.string(), c.scene, scene, cfg.origin()));
+  Particles<D> ps;
+  for (std::size_t a = 0; a < c.size(); ++a) {
+    Vec<D> r, u;
+    for (int k = 0; k < D; ++k) {
+      r[k] = c.r[a * D + k];
+      u[k] = c.u[a * D + k];
+    }
+    ps.push_back(r, u, c.m[a], c.rho[a], c.phase[a], c.id[a]);
+    ps.p.back() = c.p[a];
+  }
+  return ps;
+}
+
 // Schedules events every `interval` of simulated time and/or every `every` steps.
+// The instants are whole multiples of the interval from t = 0, computed the same way whether the
+// run started at 0 or was restarted, so a restarted run takes the same steps.
 struct Schedule {
   double interval = 0;
   long every = 0;
   double next_time = 0;
-  void start(double t) { next_time = interval > 0 ? t + interval : INFINITY; }
+  // The first multiple of the interval after t (t itself excluded, up to a tolerance tol).
+  double next_after(double t, double tol) const {
+    double k = std::floor((t + tol) / interval) + 1;
+    while (k * interval <= t + tol) ++k;
+    return k * interval;
+  }
+  void start(double t) { next_time = interval > 0 ? next_after(t, 1e-12 * interval) : INFINITY; }
   bool due(double t, long step, double dt) {
     bool d = every > 0 && step % every == 0;
     if (interval > 0 && t >= next_time - 1e-9 * dt) {
       d = true;
-      while (next_time <= t + 1e-9 * dt) next_time += interval;
+      next_time = next_after(t, 1e-9 * dt);
     }
     return d;
   }
@@ -121,8 +179,19 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
                  : !cfg.get_string("output.dir").empty() ? fs::path(cfg.get_string("output.dir"))
                                                          : fs::path("output") / scene.name;
   std::unique_ptr<Solver<D>> solver_ptr;
+  std::optional<io::Checkpoint> restart;
+  if (opt.restart) restart = io::read_checkpoint(*opt.restart);
   try {
-    solver_ptr = std::make_unique<Solver<D>>(scene.params, scene.particles);
+    if (restart) {
+      solver_ptr =
+          std::make_unique<Solver<D>>(scene.params, particles_from<D>(*restart, *opt.restart, cfg),
+                                      restart->time, restart->step);
+      const auto it = restart->scalars.find("wall_reflections");
+      solver_ptr->restore_counters(
+          restart->dt, it == restart->scalars.end() ? 0 : static_cast<long>(it->second));
+    } else {
+      solver_ptr = std::make_unique<Solver<D>>(scene.params, scene.particles);
+    }
   } catch (const std::invalid_argument& e) {
     throw io::CaseError(fmt::format("{}: {}", cfg.origin(), e.what()));
   }
@@ -154,9 +223,23 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   // Observers: .vtu/.pvd, diagnostics.csv, frames.
   const bool vtu = cfg.get_bool("output.vtu");
   io::PvdSeries pvd(out / "particles.pvd");
+  if (restart) pvd.keep_existing_up_to(solver.time());
   io::CsvLog diag(out / "diagnostics.csv",
                   {"step", "time", "dt", "kinetic_energy", "density_rms", "divergence_rms",
-                   "wall_seconds", "mesh_density_rms", "max_speed"});
+                   "wall_seconds", "mesh_density_rms", "max_speed"},
+                  /*append=*/restart.has_value());
+  if (restart && restart->case_text != cfg.to_toml())
+    warn(fmt::format("the case differs from the one saved in {}; continuing with the current case",
+                     opt.restart->string()));
+  if (restart && say)
+    fmt::print(
+        "sph: restarting from {} at step {}, t = {:.6g} (the scene's comparison covers the "
+        "restarted part only)\n",
+        opt.restart->string(), solver.step_count(), solver.time());
+  const long checkpoint_every = static_cast<long>(cfg.get_int("output.checkpoint_every"));
+  auto write_checkpoint = [&]() {
+    io::write_checkpoint(out / "checkpoint.h5", make_checkpoint(solver, cfg));
+  };
   const long diag_every = static_cast<long>(cfg.get_int("output.diagnostics_every"));
   auto log_diag = [&]() {
     const auto& d = solver.diagnostics();
@@ -206,9 +289,14 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   std::sort(extra_times.begin(), extra_times.end());
   std::size_t next_extra = 0;
 
-  log_diag();
-  write_output();
-  if (frames.every > 0 || frames.interval > 0) render_frame();
+  if (restart) {
+    last_output_step = solver.step_count();  // that state was written by the run that saved it
+    analysis->on_output(solver);
+  } else {
+    log_diag();
+    write_output();
+    if (frames.every > 0 || frames.interval > 0) render_frame();
+  }
 
   const double t_end = scene.end_time;
   const double steady_tol = scene.steady_tolerance;
@@ -244,6 +332,7 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
         out_due = true;
       if (out_due) write_output();
       if (frames.due(solver.time(), n, dt)) render_frame();
+      if (checkpoint_every > 0 && n % checkpoint_every == 0) write_checkpoint();
       if (steady_tol > 0 && solver.time() >= steady_next) {
         const double ke = solver.diagnostics().kinetic_energy;
         const double rate = std::abs(ke - steady_ke) / (std::max(ke, 1e-300) * (steady_every));
@@ -282,6 +371,7 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   (void)steady;
   if (solver.step_count() % diag_every != 0) log_diag();
   write_output();
+  write_checkpoint();
   if (cfg.get_bool("render.final") || frames.every > 0 || frames.interval > 0) render_frame();
 
   auto res = analysis->finish(solver, out);

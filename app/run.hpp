@@ -23,6 +23,7 @@ struct RunOptions {
   std::vector<std::string> overrides;  // --set key=value
   bool quiet = false;
   bool render = true;  // --no-render turns frames and charts off
+  std::optional<std::filesystem::path> restart;  // --restart checkpoint.h5: continue that run
 };
 
 int run(const RunOptions& options);

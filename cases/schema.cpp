@@ -187,7 +187,11 @@ io::Schema make_schema() {
                0.0))
       .add(integer("output.every", 0, "Steps between outputs; 0: by output.interval only.", 0))
       .add(integer("output.diagnostics_every", 1, "Steps between rows of diagnostics.csv.", 1))
-      .add(flag("output.vtu", true, "Write particles_<step>.vtu files and particles.pvd."));
+      .add(flag("output.vtu", true, "Write particles_<step>.vtu files and particles.pvd."))
+      .add(integer("output.checkpoint_every", 0,
+                   "Steps between HDF5 checkpoints (checkpoint.h5, for sph run --restart); 0: "
+                   "only at the end of the run.",
+                   0));
 
   s.add(num("render.interval", 0.0, "s",
             "Simulated time between PNG frames in frames/; 0: by render.every only.", 0.0))

@@ -102,6 +102,20 @@ std::string xml_attr(const std::string& s) {
 
 }  // namespace
 
+void PvdSeries::keep_existing_up_to(double time) {
+  entries_.clear();
+  std::ifstream in(file_);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto ts = line.find("timestep=\""), fl = line.find("file=\"");
+    if (ts == std::string::npos || fl == std::string::npos) continue;
+    const auto ts_end = line.find('"', ts + 10), fl_end = line.find('"', fl + 6);
+    if (ts_end == std::string::npos || fl_end == std::string::npos) continue;
+    const double t = std::strtod(line.substr(ts + 10, ts_end - ts - 10).c_str(), nullptr);
+    if (t <= time * (1 + 1e-12) + 1e-300) entries_.emplace_back(t, line.substr(fl + 6, fl_end - fl - 6));
+  }
+}
+
 void PvdSeries::add(double time, const std::string& vtu_filename) {
   entries_.emplace_back(time, vtu_filename);
   std::string xml =

@@ -53,6 +53,9 @@ class PvdSeries {
  public:
   explicit PvdSeries(std::filesystem::path file);
   void add(double time, const std::string& vtu_filename);  // filename relative to the .pvd folder
+  // On a restart: takes over the entries of an existing .pvd up to `time` (later ones belong to the
+  // run being replaced). No file: nothing to keep.
+  void keep_existing_up_to(double time);
   const std::filesystem::path& file() const { return file_; }
 
  private:

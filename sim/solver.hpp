@@ -122,6 +122,11 @@ class Solver {
   const CubicSpline<D>& kernel() const { return kernel_; }
   // Particles reflected back into the domain after grazing a wall, since the start.
   long wall_reflections() const { return wall_reflections_; }
+  // Restores the counters of a checkpointed run (the state itself comes with the particles).
+  void restore_counters(double last_dt, long wall_reflections) {
+    last_dt_ = last_dt;
+    wall_reflections_ = wall_reflections;
+  }
 
   // The corrections applied once to the current state, outside a step (for tests and tools):
   // the divergence projection (3.4) of the velocities with time step dt, and the density
