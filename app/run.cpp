@@ -303,7 +303,6 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   const double steady_every = outputs.interval > 0 ? outputs.interval : t_end / 100;
   double steady_next = solver.time() + steady_every,
          steady_ke = solver.diagnostics().kinetic_energy;
-  bool steady = false;
   auto last_progress = Clock::now();
   std::string stop_reason = "end time reached";
   try {
@@ -321,7 +320,6 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
       if (next_extra < extra_times.size()) target = std::min(target, extra_times[next_extra]);
       if (outputs.interval > 0) target = std::min(target, outputs.next_time);
       if (solver.time() + dt > target * (1 - 1e-12)) dt = target - solver.time();
-      // Avoid a sliver step right after: stretch up to 1 % rather than take a tiny extra step.
       solver.step(dt);
       analysis->on_step(solver);
       const long n = solver.step_count();
@@ -339,7 +337,6 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
         steady_ke = ke;
         steady_next += steady_every;
         if (rate < steady_tol) {
-          steady = true;
           stop_reason =
               fmt::format("steady state: |dKE/dt|/KE = {:.3g} < {:.3g}", rate, steady_tol);
           break;
@@ -368,7 +365,6 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
     log_diag();
     return kBlowUp;
   }
-  (void)steady;
   if (solver.step_count() % diag_every != 0) log_diag();
   write_output();
   write_checkpoint();
@@ -383,7 +379,6 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
     render_seconds += seconds_since(t0);
   }
   const double wall = seconds_since(t_start);
-  std::vector<std::vector<double>> fig_rows;
   std::ostringstream summary;
   summary << "key,value\n";
   summary << fmt::format(
