@@ -205,16 +205,14 @@ void BM_DensitySum(benchmark::State& state) {
 void BM_MomentumSum(benchmark::State& state) {
   auto& f = cached<PairFixture>(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   std::vector<Vec<2>> acc(f.n_real);
-  std::vector<double> div(f.n_real);
   const double eta2 = f.params.eta2_factor * f.params.h * f.params.h;
   for (auto _ : state) {
     std::fill(acc.begin(), acc.end(), Vec<2>::Zero());
     std::fill(div.begin(), div.end(), 0.0);
     f.cells.for_each_pair(
         f.x, f.n_real, f.w.support(),
-        sph::MomentumSum<2>{f.w, f.u, f.m, f.rho, f.p, f.mu, acc, div, f.n_real, eta2, true});
+        sph::MomentumSum<2>{f.w, f.u, f.m, f.rho, f.p, f.mu, acc, f.n_real, eta2, true});
     benchmark::DoNotOptimize(acc.data());
-    benchmark::DoNotOptimize(div.data());
     benchmark::ClobberMemory();
   }
   per_particle(state, f.n_real);

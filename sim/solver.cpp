@@ -148,15 +148,11 @@ template <int D>
 void Solver<D>::compute_accelerations() {
   const std::size_t n = ps_.size();
   acc_.assign(n, Vec<D>::Zero());
-  div_.assign(n, 0.0);
   const double eta2 = params_.eta2_factor * params_.h * params_.h;
   cells_.for_each_pair(ext_r_, n, kernel_.support(),
-                       MomentumSum<D>{kernel_, ext_u_, ext_m_, ext_rho_, ext_p_, ext_mu_, acc_,
-                                      div_, n, eta2, params_.scheme == Scheme::Wcsph});
-  for (std::size_t a = 0; a < n; ++a) {
-    acc_[a] += params_.gravity;
-    div_[a] /= ps_.rho[a];
-  }
+                       MomentumSum<D>{kernel_, ext_u_, ext_m_, ext_rho_, ext_p_, ext_mu_, acc_, n,
+                                      eta2, params_.scheme == Scheme::Wcsph});
+  for (std::size_t a = 0; a < n; ++a) acc_[a] += params_.gravity;
 }
 
 template <int D>

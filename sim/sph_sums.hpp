@@ -30,8 +30,7 @@ struct DensitySum {
 
 // The momentum equation's pair terms, eqs. (2.9)-(2.10):
 //   dU_a/dt = g - sum_b [ m_b (P_a/rho_a^2 + P_b/rho_b^2) grad_a W_ab - Pi_ab ],
-//   Pi_ab = m_b (mu_a + mu_b) (r_ab . grad_a W_ab) / (rho_a rho_b (r_ab^2 + eta^2)) U_ab  (Morris),
-// and, in the same pass, the SPH velocity divergence (1/rho_a) sum_b m_b U_ba . grad_a W_ab.
+//   Pi_ab = m_b (mu_a + mu_b) (r_ab . grad_a W_ab) / (rho_a rho_b (r_ab^2 + eta^2)) U_ab  (Morris).
 template <int D>
 struct MomentumSum {
   const CubicSpline<D>& w;
@@ -41,7 +40,6 @@ struct MomentumSum {
   const std::vector<double>& p;
   const std::vector<double>& mu;  // dynamic viscosity per particle
   std::vector<Vec<D>>& acc;
-  std::vector<double>& div;  // accumulates sum_b m_b U_ba . grad W (divide by rho_a after)
   std::size_t n_real;
   double eta2;
   bool with_pressure;
@@ -53,12 +51,9 @@ struct MomentumSum {
     // Per unit mass of the partner: acc_a += m_b * term, acc_b -= m_a * term (F_ab = -F_ba).
     Vec<D> term = ((mu[a] + mu[b]) * rab.dot(grad) / (rho_a * rho_b * (r * r + eta2))) * uab;
     if (with_pressure) term -= (p[a] / (rho_a * rho_a) + p[b] / (rho_b * rho_b)) * grad;
-    const double s = -uab.dot(grad);  // U_ba . grad_a W_ab
     acc[a] += m[b] * term;
-    div[a] += m[b] * s;
     if (static_cast<std::size_t>(b) < n_real) {
       acc[b] -= m[a] * term;
-      div[b] += m[a] * s;
     }
   }
 };
