@@ -208,7 +208,6 @@ void BM_MomentumSum(benchmark::State& state) {
   const double eta2 = f.params.eta2_factor * f.params.h * f.params.h;
   for (auto _ : state) {
     std::fill(acc.begin(), acc.end(), Vec<2>::Zero());
-    std::fill(div.begin(), div.end(), 0.0);
     f.cells.for_each_pair(
         f.x, f.n_real, f.w.support(),
         sph::MomentumSum<2>{f.w, f.u, f.m, f.rho, f.p, f.mu, acc, f.n_real, eta2, true});
