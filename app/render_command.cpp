@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
-#include <regex>
 #include <sstream>
 #include <system_error>
 
@@ -36,14 +35,6 @@ void error(const std::string& msg) {
   fmt::print(stderr, "sph: error: {}\n", msg);
 }
 
-std::string read_text(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw CommandError(fmt::format("cannot read '{}'", file.string()));
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // The .vtu files of a run, in output order: from particles.pvd if there is one, else every
 // particles_*.vtu by name (the step is zero-padded, so names sort by step).
 std::vector<fs::path> list_outputs(const fs::path& dir) {
@@ -51,14 +42,10 @@ std::vector<fs::path> list_outputs(const fs::path& dir) {
   const fs::path pvd = dir / "particles.pvd";
   std::error_code ec;
   if (fs::exists(pvd, ec)) {
-    const std::string xml = read_text(pvd);
-    static const std::regex dataset(R"re(<DataSet\b[^>]*\bfile="([^"]+)")re");
-    for (auto it = std::sregex_iterator(xml.begin(), xml.end(), dataset);
-         it != std::sregex_iterator(); ++it) {
-      const fs::path f = dir / (*it)[1].str();
+    for (const auto& [time, name] : io::read_pvd(pvd)) {
+      const fs::path f = dir / name;
       if (!fs::exists(f, ec)) {
-        throw CommandError(
-            fmt::format("{} lists '{}', which does not exist", pvd.string(), (*it)[1].str()));
+        throw CommandError(fmt::format("{} lists '{}', which does not exist", pvd.string(), name));
       }
       files.push_back(f);
     }

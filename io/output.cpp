@@ -102,18 +102,31 @@ std::string xml_attr(const std::string& s) {
 
 }  // namespace
 
-void PvdSeries::keep_existing_up_to(double time) {
-  entries_.clear();
-  std::ifstream in(file_);
+std::vector<std::pair<double, std::string>> read_pvd(const std::filesystem::path& file) {
+  std::vector<std::pair<double, std::string>> entries;
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) return entries;
+  std::ifstream in(file);
+  if (!in) throw IoError(fmt::format("cannot read '{}': {}", file.string(), std::strerror(errno)));
+  // One <DataSet timestep="..." ... file="..."/> per line, as PvdSeries writes them.
   std::string line;
   while (std::getline(in, line)) {
     const auto ts = line.find("timestep=\""), fl = line.find("file=\"");
-    if (ts == std::string::npos || fl == std::string::npos) continue;
+    if (line.find("<DataSet") == std::string::npos || ts == std::string::npos ||
+        fl == std::string::npos)
+      continue;
     const auto ts_end = line.find('"', ts + 10), fl_end = line.find('"', fl + 6);
     if (ts_end == std::string::npos || fl_end == std::string::npos) continue;
-    const double t = std::strtod(line.substr(ts + 10, ts_end - ts - 10).c_str(), nullptr);
-    if (t <= time * (1 + 1e-12) + 1e-300) entries_.emplace_back(t, line.substr(fl + 6, fl_end - fl - 6));
+    entries.emplace_back(std::strtod(line.substr(ts + 10, ts_end - ts - 10).c_str(), nullptr),
+                         line.substr(fl + 6, fl_end - fl - 6));
   }
+  return entries;
+}
+
+void PvdSeries::keep_existing_up_to(double time) {
+  entries_.clear();
+  for (auto& e : read_pvd(file_))
+    if (e.first <= time * (1 + 1e-12) + 1e-300) entries_.push_back(std::move(e));
 }
 
 void PvdSeries::add(double time, const std::string& vtu_filename) {

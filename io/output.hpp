@@ -48,6 +48,10 @@ struct VtuData {
 };
 VtuData read_vtu(const std::filesystem::path& file);
 
+// The (time, file) entries of a .pvd series written by PvdSeries, in file order; an empty list when
+// the file does not exist. Throws IoError if it exists but cannot be read.
+std::vector<std::pair<double, std::string>> read_pvd(const std::filesystem::path& file);
+
 // particles.pvd: the series of .vtu files with their real times; rewritten atomically on add().
 class PvdSeries {
  public:
