@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -26,13 +27,15 @@ inline std::filesystem::path fresh_dir(const std::string& name) {
 }
 
 inline int run_case(const std::string& case_file, const std::filesystem::path& out,
-                    std::vector<std::string> overrides = {}, bool render = false) {
+                    std::vector<std::string> overrides = {}, bool render = false,
+                    const std::optional<std::filesystem::path>& restart = std::nullopt) {
   app::RunOptions o;
   o.case_file = source_dir() / "cases" / case_file;
   o.out_dir = out;
   o.overrides = std::move(overrides);
   o.quiet = true;
   o.render = render;
+  o.restart = restart;
   return app::run(o);
 }
 

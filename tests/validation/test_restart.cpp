@@ -10,14 +10,7 @@ namespace {
 
 int run_with_restart(const std::string& case_file, const std::filesystem::path& out,
                      std::vector<std::string> overrides, const std::filesystem::path& restart) {
-  app::RunOptions o;
-  o.case_file = source_dir() / "cases" / case_file;
-  o.out_dir = out;
-  o.overrides = std::move(overrides);
-  o.quiet = true;
-  o.render = false;
-  o.restart = restart;
-  return app::run(o);
+  return run_case(case_file, out, std::move(overrides), /*render=*/false, restart);
 }
 
 template <class V>
