@@ -309,8 +309,19 @@ void Solver<D>::compute_diagnostics() {
   double var = 0;
   for (std::size_t a = 0; a < n; ++a) var += (ps_.rho[a] - mean) * (ps_.rho[a] - mean);
   d.density_rms = std::sqrt(var / static_cast<double>(std::max<std::size_t>(n, 1))) / params_.rho0;
+  if (corrector_) d.mesh_density_rms = corrector_->mesh_density_rms();
+  diag_ = d;
+  divergence_current_ = false;
+}
+
+template <int D>
+double Solver<D>::divergence_rms() {
+  // Computed only when asked for (a pair loop: diagnostics rows need it, the step does not), once
+  // per state (compute_diagnostics marks a new state); after a failed step the last value stands.
+  if (divergence_current_ || !neighbourhood_current_) return divergence_rms_;
   // Velocity divergence of the current state: (1/rho_a) sum_b m_b U_ba . grad_a W_ab, with the
   // impermeable-wall velocities of the mirrors (see IncompressibleCorrector::mesh_divergence).
+  const std::size_t n = ps_.size();
   div_.assign(n, 0.0);
   impermeable_velocities(u_work_);
   cells_.for_each_pair(ext_r_, n, kernel_.support(),
@@ -324,9 +335,9 @@ void Solver<D>::compute_diagnostics() {
     const double da = div_[a] / ps_.rho[a];
     dsum += da * da;
   }
-  d.divergence_rms = std::sqrt(dsum / static_cast<double>(std::max<std::size_t>(n, 1)));
-  if (corrector_) d.mesh_density_rms = corrector_->mesh_density_rms();
-  diag_ = d;
+  divergence_rms_ = std::sqrt(dsum / static_cast<double>(std::max<std::size_t>(n, 1)));
+  divergence_current_ = true;
+  return divergence_rms_;
 }
 
 template <int D>

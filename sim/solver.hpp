@@ -71,8 +71,7 @@ struct Diagnostics {
   double kinetic_energy = 0.0;  // sum 1/2 m |U|^2
   double density_rms = 0.0;     // std. deviation of the particle densities / rho0
   double mesh_density_rms =
-      0.0;                      // std. deviation at the auxiliary-mesh cell centres / rho0 (Fig. 4)
-  double divergence_rms = 0.0;  // rms of the SPH velocity divergence at the particles
+      0.0;  // std. deviation at the auxiliary-mesh cell centres / rho0 (Fig. 4)
   double max_speed = 0.0;
 };
 
@@ -115,6 +114,9 @@ class Solver {
   long step_count() const { return step_; }
   double last_dt() const { return last_dt_; }
   const Diagnostics& diagnostics() const { return diag_; }
+  // RMS of the SPH velocity divergence at the particles, for the current state (computed on
+  // demand).
+  double divergence_rms();
   // The limits for the current state (|U|max from the particles or the velocity scale).
   TimeStepLimits limits() const;
   // The time step the next step() will take.
@@ -177,6 +179,8 @@ class Solver {
   bool neighbourhood_current_ = false;
   long wall_reflections_ = 0;
   TimeStepLimits step_limits_, initial_limits_;
+  double divergence_rms_ = 0.0;
+  bool divergence_current_ = false;  // divergence_rms_ belongs to the current state
 
   std::vector<Vec<D>> acc_;
   std::vector<double> div_, sum_;
