@@ -12,6 +12,8 @@
 //      M = -A (m = n - 1 unknowns) is symmetric positive definite and is given to CHOLMOD. Because
 //      the columns of A sum to zero and q now sums to zero, the deleted equation holds as well;
 //   3. shift phi so that its mean is zero.
+// A Dirichlet face (an outlet, phi = 0 on the face) adds 2 beta_c / dx^2 to its cell's diagonal
+// (the ghost value is minus the cell's); with one the matrix is definite and none of 1.-3. applies.
 //
 // Factor reuse. The unit-coefficient matrix M1 is analysed and factored once; a constant beta is
 // M = beta M1, so it only scales the back-substitution. A variable beta (eq. 3.12: rho^n / rho0)
@@ -35,7 +37,16 @@ namespace sph {
 template <int D>
 AuxMesh<D>::AuxMesh(const Box<D>& domain, double target_spacing,
                     const std::array<bool, D>& periodic)
-    : domain_(domain), periodic_(periodic) {
+    : AuxMesh(domain, target_spacing, periodic, std::array<std::array<bool, 2>, D>{}) {}
+
+template <int D>
+AuxMesh<D>::AuxMesh(const Box<D>& domain, double target_spacing,
+                    const std::array<bool, D>& periodic,
+                    const std::array<std::array<bool, 2>, D>& dirichlet)
+    : domain_(domain), periodic_(periodic), dirichlet_(dirichlet) {
+  for (int a = 0; a < D; ++a)
+    if (periodic_[a] && (dirichlet_[a][0] || dirichlet_[a][1]))
+      throw std::invalid_argument("AuxMesh: a periodic axis cannot have a Dirichlet face");
   if (!(target_spacing > 0.0)) throw std::invalid_argument("AuxMesh: spacing must be positive");
   size_ = 1;
   for (int a = 0; a < D; ++a) {
@@ -46,6 +57,13 @@ AuxMesh<D>::AuxMesh(const Box<D>& domain, double target_spacing,
     stride_[a] = size_;
     size_ *= static_cast<std::size_t>(n_[a]);
   }
+}
+
+template <int D>
+bool AuxMesh<D>::has_dirichlet() const {
+  for (int a = 0; a < D; ++a)
+    if (dirichlet_[a][0] || dirichlet_[a][1]) return true;
+  return false;
 }
 
 template <int D>
@@ -81,23 +99,41 @@ Vec<D> AuxMesh<D>::centre(std::size_t index) const {
 }
 
 template <int D>
-void AuxMesh<D>::centre_bracket(int axis, double xa, int& i0, int& i1, double& t) const {
+void AuxMesh<D>::centre_bracket(int axis, double xa, int& i0, int& i1, double& w0,
+                                double& w1) const {
   const int n = n_[axis];
   double s = (xa - domain_.lo[axis]) / dx_[axis] - 0.5;  // in units of cells, 0 at first centre
   if (periodic_[axis]) {
     const double fl = std::floor(s);
-    t = s - fl;
+    const double t = s - fl;
     long k = static_cast<long>(fl) % n;
     if (k < 0) k += n;
     i0 = static_cast<int>(k);
     i1 = (i0 + 1 == n) ? 0 : i0 + 1;
+    w0 = 1.0 - t;
+    w1 = t;
+    return;
+  }
+  // Dirichlet face: between the face and the outermost centre the field runs linearly from zero
+  // (as with a ghost cell holding minus the outermost value), beyond the face it is zero.
+  if (s < 0.0 && dirichlet_[axis][0]) {
+    i0 = i1 = 0;
+    w0 = std::max(0.0, 1.0 + 2.0 * s);
+    w1 = 0.0;
+    return;
+  }
+  if (s > n - 1 && dirichlet_[axis][1]) {
+    i0 = i1 = n - 1;
+    w0 = std::max(0.0, 1.0 - 2.0 * (s - (n - 1)));
+    w1 = 0.0;
     return;
   }
   // Wall: mirror continuation (zero normal derivative) = constant beyond the outermost centres.
   s = std::clamp(s, 0.0, static_cast<double>(n - 1));
   i0 = std::min(static_cast<int>(s), std::max(n - 2, 0));
   i1 = std::min(i0 + 1, n - 1);
-  t = s - i0;
+  w1 = s - i0;
+  w0 = 1.0 - w1;
 }
 
 template <int D>
@@ -116,10 +152,10 @@ void AuxMesh<D>::face_bracket(int axis, double xa, int& k0, double& t) const {
 template <int D>
 double AuxMesh<D>::interpolate(std::span<const double> field, const Vec<D>& x) const {
   std::array<std::array<std::size_t, 2>, D> off{};
-  std::array<double, D> t{};
+  std::array<std::array<double, 2>, D> wt{};
   for (int a = 0; a < D; ++a) {
     int i0 = 0, i1 = 0;
-    centre_bracket(a, x[a], i0, i1, t[a]);
+    centre_bracket(a, x[a], i0, i1, wt[a][0], wt[a][1]);
     off[a] = {static_cast<std::size_t>(i0) * stride_[a], static_cast<std::size_t>(i1) * stride_[a]};
   }
   double sum = 0.0;
@@ -128,7 +164,7 @@ double AuxMesh<D>::interpolate(std::span<const double> field, const Vec<D>& x) c
     std::size_t id = 0;
     for (int a = 0; a < D; ++a) {
       const int bit = (corner >> a) & 1;
-      w *= bit ? t[a] : 1.0 - t[a];
+      w *= wt[a][bit];
       id += off[a][bit];
     }
     sum += w * field[id];
@@ -140,10 +176,10 @@ template <int D>
 Vec<D> AuxMesh<D>::gradient(std::span<const double> field, const Vec<D>& x) const {
   // Centre brackets of every axis (used across the component's own axis).
   std::array<std::array<std::size_t, 2>, D> off{};
-  std::array<double, D> tc{};
+  std::array<std::array<double, 2>, D> wc{};
   for (int a = 0; a < D; ++a) {
     int i0 = 0, i1 = 0;
-    centre_bracket(a, x[a], i0, i1, tc[a]);
+    centre_bracket(a, x[a], i0, i1, wc[a][0], wc[a][1]);
     off[a] = {static_cast<std::size_t>(i0) * stride_[a], static_cast<std::size_t>(i1) * stride_[a]};
   }
   Vec<D> g = Vec<D>::Zero();
@@ -165,7 +201,7 @@ Vec<D> AuxMesh<D>::gradient(std::span<const double> field, const Vec<D>& x) cons
           w *= bit ? tf : 1.0 - tf;
           k += bit;
         } else {
-          w *= bit ? tc[b] : 1.0 - tc[b];
+          w *= wc[b][bit];
           base += off[b][bit];
         }
       }
@@ -177,6 +213,10 @@ Vec<D> AuxMesh<D>::gradient(std::span<const double> field, const Vec<D>& x) cons
         fg = (field[base + kp * st] - field[base + km * st]) * inv_dx;
       } else if (k > 0 && k < n) {
         fg = (field[base + k * st] - field[base + (k - 1) * st]) * inv_dx;
+      } else if (k == 0 && dirichlet_[a][0]) {
+        fg = 2.0 * field[base] * inv_dx;  // (phi_0 - (-phi_0)) / dx
+      } else if (k == n && dirichlet_[a][1]) {
+        fg = -2.0 * field[base + (n - 1) * st] * inv_dx;
       }
       sum += w * fg;
     }
@@ -194,7 +234,8 @@ struct PoissonSolver<D>::Impl {
 
   AuxMesh<D> mesh;
   std::size_t n = 0;  // cells
-  std::size_t m = 0;  // unknowns after pinning the last cell
+  std::size_t m = 0;  // unknowns after pinning the last cell (all cells with a Dirichlet face)
+  bool singular = true;
 
   // Interior and periodic faces: the two cells, the unit-coefficient weight 1 / dx^2 and the
   // current weight beta_f / dx^2.
@@ -202,6 +243,10 @@ struct PoissonSolver<D>::Impl {
   std::vector<double> funit, fcoef;
   // Positions in A->x of each face's contributions (-1 where the pinned cell is involved).
   std::vector<std::int32_t> pos_aa, pos_bb, pos_ab;
+  // Dirichlet faces: the cell, the unit weight 2 / dx^2, the current weight and the diagonal entry.
+  std::vector<std::int32_t> da;
+  std::vector<double> dunit, dcoef;
+  std::vector<std::int32_t> pos_d;
 
   cholmod_common c{};
   bool started = false;
@@ -229,7 +274,8 @@ struct PoissonSolver<D>::Impl {
 
   Impl(const AuxMesh<D>& mesh_in, Factorisation fact, Ordering ord) : mesh(mesh_in) {
     n = mesh.size();
-    m = n - 1;
+    singular = !mesh.has_dirichlet();
+    m = singular ? n - 1 : n;
     build_faces();
     rhs.assign(n, 0.0);
     r.assign(n, 0.0);
@@ -237,7 +283,7 @@ struct PoissonSolver<D>::Impl {
     p.assign(n, 0.0);
     Ap.assign(n, 0.0);
     xs.assign(n, 0.0);
-    if (m == 0) return;  // a single cell: phi = 0, no linear algebra
+    if (m == 0) return;  // a single cell of a singular problem: phi = 0, no linear algebra
     if (n > static_cast<std::size_t>(INT32_MAX / 8))
       throw std::invalid_argument("PoissonSolver: mesh too large");
 
@@ -307,6 +353,12 @@ struct PoissonSolver<D>::Impl {
       const auto c3 = mesh.ijk(id);
       for (int a = 0; a < D; ++a) {
         const int na = mesh.cells(a);
+        const double h = mesh.spacing(a);
+        for (int side = 0; side < 2; ++side)
+          if (mesh.dirichlet(a, side) && c3[a] == (side ? na - 1 : 0)) {
+            da.push_back(static_cast<std::int32_t>(id));
+            dunit.push_back(2.0 / (h * h));
+          }
         std::size_t nb = 0;
         if (c3[a] + 1 < na) {
           nb = id + mesh.stride(a);
@@ -315,13 +367,13 @@ struct PoissonSolver<D>::Impl {
         } else {
           continue;  // wall face: zero flux
         }
-        const double h = mesh.spacing(a);
         fa.push_back(static_cast<std::int32_t>(id));
         fb.push_back(static_cast<std::int32_t>(nb));
         funit.push_back(1.0 / (h * h));
       }
     }
     fcoef = funit;
+    dcoef = dunit;
   }
 
   // The CSC pattern of the upper triangle of M (pinned cell n - 1 removed). Two faces joining the
@@ -367,10 +419,13 @@ struct PoissonSolver<D>::Impl {
       if (b != pin) pos_bb[f] = find(b, b);
       if (a != pin && b != pin) pos_ab[f] = find(std::min(a, b), std::max(a, b));
     }
+    pos_d.resize(da.size());
+    for (std::size_t f = 0; f < da.size(); ++f) pos_d[f] = find(da[f], da[f]);
   }
 
-  // A->x from face weights w: M_ii = sum of w over the faces of i, M_ij = -w.
-  void fill(const std::vector<double>& w) {
+  // A->x from face weights w (and Dirichlet weights wd): M_ii = sum of w over the faces of i,
+  // M_ij = -w.
+  void fill(const std::vector<double>& w, const std::vector<double>& wd) {
     auto* Ax = static_cast<double*>(A->x);
     std::fill(Ax, Ax + A->nzmax, 0.0);
     for (std::size_t f = 0; f < fa.size(); ++f) {
@@ -378,11 +433,25 @@ struct PoissonSolver<D>::Impl {
       if (pos_bb[f] >= 0) Ax[pos_bb[f]] += w[f];
       if (pos_ab[f] >= 0) Ax[pos_ab[f]] -= w[f];
     }
+    for (std::size_t f = 0; f < da.size(); ++f) Ax[pos_d[f]] += wd[f];
+  }
+
+  // y = M x for face weights w, wd on full-length vectors.
+  void multiply(const std::vector<double>& w, const std::vector<double>& wd,
+                std::span<const double> x, std::vector<double>& y) const {
+    std::fill(y.begin(), y.end(), 0.0);
+    for (std::size_t f = 0; f < fa.size(); ++f) {
+      const std::int32_t a = fa[f], b = fb[f];
+      const double flux = w[f] * (x[a] - x[b]);
+      y[a] += flux;
+      y[b] -= flux;
+    }
+    for (std::size_t f = 0; f < da.size(); ++f) y[da[f]] += wd[f] * x[da[f]];
   }
 
   void ensure_analysed() {
     if (Lsym) return;
-    fill(funit);
+    fill(funit, dunit);
     Lsym = cholmod_analyze(A, &c);
     check("cholmod_analyze");
     ++n_symbolic;
@@ -393,7 +462,7 @@ struct PoissonSolver<D>::Impl {
     ensure_analysed();
     L1 = cholmod_copy_factor(Lsym, &c);
     check("cholmod_copy_factor");
-    fill(funit);
+    fill(funit, dunit);
     cholmod_factorize(A, L1, &c);
     check("cholmod_factorize");
     ++n_numeric;
@@ -406,7 +475,7 @@ struct PoissonSolver<D>::Impl {
       Lv = cholmod_copy_factor(Lsym, &c);
       check("cholmod_copy_factor");
     }
-    fill(fcoef);
+    fill(fcoef, dcoef);
     cholmod_factorize(A, Lv, &c);  // numeric only: Lv carries the symbolic analysis
     check("cholmod_factorize");
     ++n_numeric;
@@ -419,16 +488,10 @@ struct PoissonSolver<D>::Impl {
   }
 
   // y = M x on full-length vectors whose pinned entry is zero; y's pinned entry is set to zero.
-  void apply(const std::vector<double>& w, const std::vector<double>& x, std::vector<double>& y) {
-    std::fill(y.begin(), y.end(), 0.0);
-    const std::size_t nf = fa.size();
-    for (std::size_t f = 0; f < nf; ++f) {
-      const std::int32_t a = fa[f], b = fb[f];
-      const double flux = w[f] * (x[a] - x[b]);
-      y[a] += flux;
-      y[b] -= flux;
-    }
-    y[m] = 0.0;
+  void apply(const std::vector<double>& w, const std::vector<double>& wd,
+             const std::vector<double>& x, std::vector<double>& y) {
+    multiply(w, wd, x, y);
+    if (singular) y[m] = 0.0;
   }
 
   // z = (beta_mean M1)^{-1} r (pinned entry zero).
@@ -439,7 +502,7 @@ struct PoissonSolver<D>::Impl {
     const auto* xx = static_cast<const double*>(X->x);
     const double s = 1.0 / beta_mean;
     for (std::size_t i = 0; i < m; ++i) zz[i] = s * xx[i];
-    zz[m] = 0.0;
+    if (singular) zz[m] = 0.0;
   }
 
   static double dot(const std::vector<double>& u, const std::vector<double>& v) {
@@ -452,7 +515,7 @@ struct PoissonSolver<D>::Impl {
   void pcg() {
     std::fill(xs.begin(), xs.end(), 0.0);
     r = rhs;
-    r[m] = 0.0;
+    if (singular) r[m] = 0.0;
     const double bnorm = std::sqrt(dot(r, r));
     iterations = 0;
     if (bnorm == 0.0) return;
@@ -460,7 +523,7 @@ struct PoissonSolver<D>::Impl {
     p = z;
     double rz = dot(r, z);
     for (int it = 1; it <= cg_max; ++it) {
-      apply(fcoef, p, Ap);
+      apply(fcoef, dcoef, p, Ap);
       const double alpha = rz / dot(p, Ap);
       for (std::size_t i = 0; i < n; ++i) {
         xs[i] += alpha * p[i];
@@ -486,8 +549,10 @@ struct PoissonSolver<D>::Impl {
     }
     // Compatibility condition (section 3.2): integral of q dV = 0. Equal cells: plain mean.
     double mean = 0.0;
-    for (double v : q) mean += v;
-    mean /= static_cast<double>(n);
+    if (singular) {
+      for (double v : q) mean += v;
+      mean /= static_cast<double>(n);
+    }
     double qnorm2 = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       rhs[i] = -(q[i] - mean);  // M phi = -A phi = -q
@@ -509,22 +574,18 @@ struct PoissonSolver<D>::Impl {
       const auto* xx = static_cast<const double*>(X->x);
       const double s = (mode == Mode::Constant) ? 1.0 / beta_const : 1.0;
       for (std::size_t i = 0; i < m; ++i) phi[i] = s * xx[i];
-      phi[m] = 0.0;
+      if (singular) phi[m] = 0.0;
     }
-    // Fix the constant: zero mean.
-    double pm = 0.0;
-    for (std::size_t i = 0; i < n; ++i) pm += phi[i];
-    pm /= static_cast<double>(n);
-    for (std::size_t i = 0; i < n; ++i) phi[i] -= pm;
+    if (singular) {  // fix the constant: zero mean
+      double pm = 0.0;
+      for (std::size_t i = 0; i < n; ++i) pm += phi[i];
+      pm /= static_cast<double>(n);
+      for (std::size_t i = 0; i < n; ++i) phi[i] -= pm;
+    }
     // Relative residual of the full (unpinned) system.
-    const std::vector<double>& w = (mode == Mode::Constant) ? funit : fcoef;
-    const double s = (mode == Mode::Constant) ? beta_const : 1.0;
-    std::fill(Ap.begin(), Ap.end(), 0.0);
-    for (std::size_t f = 0; f < fa.size(); ++f) {
-      const double flux = w[f] * (phi[fa[f]] - phi[fb[f]]);
-      Ap[fa[f]] += flux;
-      Ap[fb[f]] -= flux;
-    }
+    const bool unit = mode == Mode::Constant;
+    const double s = unit ? beta_const : 1.0;
+    multiply(unit ? funit : fcoef, unit ? dunit : dcoef, phi, Ap);
     double rn2 = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const double d = s * Ap[i] - rhs[i];
@@ -575,6 +636,7 @@ void PoissonSolver<D>::set_coefficient(std::span<const double> beta, VariableStr
     const double ba = beta[s.fa[f]], bb = beta[s.fb[f]];
     s.fcoef[f] = s.funit[f] * (2.0 * ba * bb / (ba + bb));
   }
+  for (std::size_t f = 0; f < s.da.size(); ++f) s.dcoef[f] = s.dunit[f] * beta[s.da[f]];
   if (strategy == VariableStrategy::Refactor) {
     s.refactor_variable();
     s.mode = Impl::Mode::Refactor;

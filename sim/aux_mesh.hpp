@@ -2,7 +2,8 @@
 // the domain, on which the two pressure-correction Poisson problems are solved,
 //   (3.4)   div( (1/rho) grad dP1 ) = (1/dt) div U*
 //   (3.12)  (1/rho0) div( (rho^n/rho0) grad dP2 ) = (2/dt^2) (1 - rho~/rho0)
-// Walls: zero normal derivative (homogeneous Neumann); periodic sides: periodic.
+// Walls and inlets: zero normal derivative (homogeneous Neumann); periodic sides: periodic;
+// outlets: zero value on the face (homogeneous Dirichlet, the outlet's reference pressure).
 #pragma once
 
 #include "types.hpp"
@@ -21,11 +22,17 @@ class AuxMesh {
   // Cells per axis = max(1, round(extent / target_spacing)); the actual spacing fills the box
   // exactly.
   AuxMesh(const Box<D>& domain, double target_spacing, const std::array<bool, D>& periodic);
+  // Same, with homogeneous Dirichlet faces: dirichlet[axis][0] the low side, [1] the high one (not
+  // on a periodic axis).
+  AuxMesh(const Box<D>& domain, double target_spacing, const std::array<bool, D>& periodic,
+          const std::array<std::array<bool, 2>, D>& dirichlet);
 
   const Box<D>& domain() const { return domain_; }
   int cells(int axis) const { return n_[axis]; }
   double spacing(int axis) const { return dx_[axis]; }
   bool periodic(int axis) const { return periodic_[axis]; }
+  bool dirichlet(int axis, int side) const { return dirichlet_[axis][side]; }
+  bool has_dirichlet() const;
   std::size_t size() const { return size_; }
   double cell_volume() const;
 
@@ -35,22 +42,25 @@ class AuxMesh {
 
   // Value of a cell field at a point: multilinear interpolation between cell centres; beyond the
   // outermost centres next to a wall the field is continued with zero normal derivative, across a
-  // periodic side periodically.
+  // periodic side periodically, and towards a Dirichlet face linearly to zero on the face (zero
+  // beyond it).
   double interpolate(std::span<const double> field, const Vec<D>& x) const;
   // Gradient of a cell field at a point, second order in the interior, with the zero normal
   // derivative at walls and periodic continuation at periodic sides.
   // It interpolates the face-normal differences (phi_{i+1} - phi_i) / dx of each axis linearly
   // between the faces along that axis and multilinearly between cell centres across it; a wall face
-  // carries exactly zero. It is the gradient whose discrete divergence is the solver's Laplacian.
+  // carries exactly zero, a Dirichlet face the one-sided difference to the zero face value. It is
+  // the gradient whose discrete divergence is the solver's Laplacian.
   Vec<D> gradient(std::span<const double> field, const Vec<D>& x) const;
 
   // Index distance between neighbouring cells along an axis (1 for x).
   std::size_t stride(int axis) const { return stride_[axis]; }
 
  private:
-  // Cell-centre bracket of coordinate xa on an axis: the two cell indices and the weight of the
-  // second (mirror continuation at walls, wrap at periodic sides).
-  void centre_bracket(int axis, double xa, int& i0, int& i1, double& t) const;
+  // Cell-centre bracket of coordinate xa on an axis: the two cell indices and their weights w0, w1
+  // (mirror continuation at walls, wrap at periodic sides, linear decay to zero at a Dirichlet
+  // face, where w0 + w1 < 1).
+  void centre_bracket(int axis, double xa, int& i0, int& i1, double& w0, double& w1) const;
   // Face bracket: faces k0 and k0 + 1 (face k at lo + k dx, 0 <= k <= n) and the weight of k0 + 1.
   void face_bracket(int axis, double xa, int& k0, double& t) const;
 
@@ -58,6 +68,7 @@ class AuxMesh {
   std::array<int, D> n_{};
   std::array<double, D> dx_{};
   std::array<bool, D> periodic_{};
+  std::array<std::array<bool, 2>, D> dirichlet_{};
   std::array<std::size_t, D> stride_{};
   std::size_t size_ = 0;
 };
@@ -65,7 +76,8 @@ class AuxMesh {
 // Solves div(beta grad phi) = q on an AuxMesh with second-order finite volumes (5-point stencil in
 // 2-D), beta given per cell and averaged to faces harmonically. The Neumann / periodic problem is
 // singular: the mean of q is removed (compatibility condition, integral of q = 0) and the constant
-// is fixed by making the mean of phi zero. SuiteSparse CHOLMOD does the factorisations.
+// is fixed by making the mean of phi zero. With a Dirichlet face the problem is regular and solved
+// as it is. SuiteSparse CHOLMOD does the factorisations.
 template <int D>
 class PoissonSolver {
  public:

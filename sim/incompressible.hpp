@@ -19,6 +19,15 @@
 // included); the gradients go back to the particles by interpolation on the mesh. The projection is
 // non-incremental (Chorin): the momentum equation carries no pressure term and P = dP1 is the
 // physical pressure, written to the output.
+//
+// Several fluids (phase densities rho0_k): the projection solves div(beta grad psi) = div U* with
+// beta = rho_ref / rho at the cell centres (rho the Shepard mean of the particles' reference
+// densities, rho_ref that of phase 0) and U_a^{n+1} = U*_a - (rho_ref / rho0_a) grad psi; the
+// density correction drives the sum of the particles' reference volumes, sum_b (m_b / rho0_b) W,
+// to one (eq. 3.12 divided by each fluid's rho0, so the density jump between the fluids is not a
+// defect to be corrected), with beta = that sum at r^n.
+// Open boundaries: particles in an inlet or outlet zone are not corrected; the mesh takes an outlet
+// face as the zero reference of both corrections (Dirichlet), an inlet face as a wall.
 #pragma once
 
 #include "aux_mesh.hpp"
@@ -34,14 +43,16 @@ class IncompressibleCorrector {
  public:
   explicit IncompressibleCorrector(Solver<D>& s)
       : s_(s),
-        mesh_(s.params_.domain, mesh_spacing(s.params_), periodic_axes(s.params_)),
+        mesh_(s.params_.domain, mesh_spacing(s.params_), periodic_axes(s.params_),
+              dirichlet_faces(s.params_)),
         projection_(mesh_) {
     projection_.set_constant_coefficient(1.0);
+    multiphase_ = !s.params_.phases.empty();
     if (s.params_.scheme == Scheme::ProjectionDensity) {
       density_ = std::make_unique<PoissonSolver<D>>(mesh_);
       density_->set_constant_coefficient(1.0);
     }
-    rho_n_.assign(mesh_.size(), s.params_.rho0);
+    rho_n_.assign(mesh_.size(), multiphase_ ? 1.0 : s.params_.rho0);
   }
 
   const AuxMesh<D>& mesh() const { return mesh_; }
@@ -56,16 +67,32 @@ class IncompressibleCorrector {
     // the mesh Laplacian only up to O((k h)^2): each further pass removes most of what the previous
     // one left (a fixed-point iteration on the same factor).
     const int passes = std::max(1, s_.params_.projection_passes);
+    const bool open = !s_.open_sides_.empty();
     pressure_.assign(n, 0.0);
+    if (multiphase_) {  // beta = rho_ref / rho at the cell centres, at r^n
+      mesh_volume_fraction(beta_);
+      mesh_mass(rho_tilde_);
+      for (std::size_t c = 0; c < mesh_.size(); ++c)
+        beta_[c] = beta_[c] > 0 && rho_tilde_[c] > 0
+                       ? s_.params_.rho0 * beta_[c] / rho_tilde_[c]
+                       : 1.0;
+      projection_.set_coefficient(beta_, PoissonSolver<D>::VariableStrategy::PreconditionedCG);
+    }
     for (int pass = 0; pass < passes; ++pass) {
       s_.refresh_ghost_velocities();  // mirrors of U*
       mesh_divergence(rhs_);
+      if (open) balance_inflow(rhs_);
       psi_.resize(mesh_.size());
-      projection_.solve(rhs_, psi_);  // lap psi = div U*, psi = (dt/rho0) dP1
+      projection_.solve(rhs_, psi_);  // div(beta grad psi) = div U*, psi = (dt/rho_ref) dP1
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
       for (std::size_t a = 0; a < n; ++a) {
-        ps.u[a] -= mesh_.gradient(psi_, ps.r[a]);  // eq. (3.3)
         pressure_[a] += to_pressure * mesh_.interpolate(psi_, ps.r[a]);
+        if (open && s_.zone_[a] >= 0) continue;  // zone velocities are given
+        if (multiphase_)
+          ps.u[a] -= (s_.params_.rho0 / s_.phase_rho0(ps.phase[a])) *
+                     mesh_.gradient(psi_, ps.r[a]);  // eq. (3.3)
+        else
+          ps.u[a] -= mesh_.gradient(psi_, ps.r[a]);  // eq. (3.3)
       }
     }
     for (std::size_t a = 0; a < n; ++a) ps.p[a] = pressure_[a];
@@ -79,20 +106,32 @@ class IncompressibleCorrector {
     const std::size_t n = ps.size();
     const double rho0 = s_.params_.rho0;
     s_.build_neighbourhood();  // at r~
-    mesh_density(rho_tilde_);
     rhs_.resize(mesh_.size());
     beta_.resize(mesh_.size());
-    for (std::size_t c = 0; c < mesh_.size(); ++c) {
-      rhs_[c] = 1.0 - rho_tilde_[c] / rho0;  // eq. (3.12), scaled
-      beta_[c] = rho_n_[c] / rho0;
+    if (multiphase_) {
+      mesh_volume_fraction(rho_tilde_);
+      for (std::size_t c = 0; c < mesh_.size(); ++c) {
+        rhs_[c] = 1.0 - rho_tilde_[c];  // eq. (3.12) per fluid, scaled
+        beta_[c] = std::max(rho_n_[c], 1e-3);
+      }
+    } else {
+      mesh_density(rho_tilde_);
+      for (std::size_t c = 0; c < mesh_.size(); ++c) {
+        rhs_[c] = 1.0 - rho_tilde_[c] / rho0;  // eq. (3.12), scaled
+        beta_[c] = rho_n_[c] / rho0;
+      }
     }
     density_->set_coefficient(beta_, s_.params_.refactor_density_matrix
                                          ? PoissonSolver<D>::VariableStrategy::Refactor
                                          : PoissonSolver<D>::VariableStrategy::PreconditionedCG);
     phi_.resize(mesh_.size());
     density_->solve(rhs_, phi_);
+    const bool open = !s_.open_sides_.empty();
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-    for (std::size_t a = 0; a < n; ++a) ps.r[a] -= mesh_.gradient(phi_, ps.r[a]);  // eq. (3.7)
+    for (std::size_t a = 0; a < n; ++a) {
+      if (open && s_.zone_[a] >= 0) continue;  // zone particles move with the zone velocity
+      ps.r[a] -= mesh_.gradient(phi_, ps.r[a]);  // eq. (3.7)
+    }
     s_.wrap_periodic();
     s_.neighbourhood_current_ = false;
   }
@@ -114,6 +153,14 @@ class IncompressibleCorrector {
   // must be current); keeps it as rho^n for the next density correction and returns its standard
   // deviation over the cells divided by rho0 (the paper's Fig. 4).
   double mesh_density_rms() {
+    if (multiphase_) {  // the sum of reference volumes, already relative to one
+      mesh_volume_fraction(rho_n_);
+      const double mean = std::accumulate(rho_n_.begin(), rho_n_.end(), 0.0) /
+                          static_cast<double>(rho_n_.size());
+      double var = 0;
+      for (double r : rho_n_) var += (r - mean) * (r - mean);
+      return std::sqrt(var / static_cast<double>(rho_n_.size()));
+    }
     mesh_density(rho_n_);
     const double mean =
         std::accumulate(rho_n_.begin(), rho_n_.end(), 0.0) / static_cast<double>(rho_n_.size());
@@ -125,6 +172,12 @@ class IncompressibleCorrector {
  private:
   static double mesh_spacing(const SolverParams<D>& p) {
     return p.aux_spacing > 0 ? p.aux_spacing : p.h / 1.3;
+  }
+  static std::array<std::array<bool, 2>, D> dirichlet_faces(const SolverParams<D>& p) {
+    std::array<std::array<bool, 2>, D> d{};
+    for (int k = 0; k < D; ++k)
+      for (int s = 0; s < 2; ++s) d[k][s] = p.sides[k][s].kind == SideKind::Outlet;
+    return d;
   }
   static std::array<bool, D> periodic_axes(const SolverParams<D>& p) {
     std::array<bool, D> per{};
@@ -141,6 +194,74 @@ class IncompressibleCorrector {
       s_.cells_.for_each_near(
           s_.ext_r_, mesh_.centre(c), s_.kernel_.support(),
           [&](int b, const Vec<D>&, double r) { sum += s_.ext_m_[b] * s_.kernel_.value(r); });
+      out[c] = sum;
+    }
+  }
+
+  // Open boundaries. With the outlet face the only Dirichlet face, the projection changes the
+  // outflow by the integral of its right-hand side (Gauss: the sum of q V is the flux of grad psi
+  // through the outlet). The SPH divergence sees the jump from the inlet zone's prescribed velocity
+  // to the fluid's only in part (its kernel-smoothed image straddles the face, and the mesh covers
+  // the fluid side only), so the outflow would settle below the inflow. This adds the missing part
+  // to the cells along the inlet faces, making sum q V = F_out(U*) - F_in: the discrete form of
+  // the inlet's inhomogeneous Neumann condition d psi/dn = (U* - U_in).n.
+  void balance_inflow(std::vector<double>& q) {
+    const auto& p = s_.params_;
+    double f_in = 0, f_out = 0;
+    std::vector<std::size_t> inlet_cells;
+    for (const auto& o : s_.open_sides_) {
+      const int k = o.axis;
+      const double face = o.side ? p.domain.hi[k] : p.domain.lo[k];
+      const double area = mesh_.cell_volume() / mesh_.spacing(k);
+      const double outward = o.side ? 1.0 : -1.0;
+      for (std::size_t c = 0; c < mesh_.size(); ++c) {
+        if (mesh_.ijk(c)[k] != (o.side ? mesh_.cells(k) - 1 : 0)) continue;
+        Vec<D> x = mesh_.centre(c);
+        x[k] = face;
+        if (o.inlet) {
+          const auto& side = p.sides[k][o.side];
+          const Vec<D> u = side.profile ? side.profile(x, s_.time_) : side.velocity;
+          f_in -= outward * u[k] * area;
+          inlet_cells.push_back(c);
+        } else {
+          const Vec<D> u = shepard_velocity(x);
+          f_out += outward * u[k] * area;
+        }
+      }
+    }
+    if (inlet_cells.empty()) return;
+    double sum = 0;
+    for (double v : q) sum += v;
+    sum *= mesh_.cell_volume();
+    const double add = (f_out - f_in - sum) /
+                       (static_cast<double>(inlet_cells.size()) * mesh_.cell_volume());
+    for (std::size_t c : inlet_cells) q[c] += add;
+  }
+
+  Vec<D> shepard_velocity(const Vec<D>& x) const {
+    Vec<D> num = Vec<D>::Zero();
+    double den = 0;
+    s_.cells_.for_each_near(s_.ext_r_, x, s_.kernel_.support(),
+                            [&](int b, const Vec<D>&, double r) {
+                              const double vw = s_.ext_m_[b] / s_.ext_rho_[b] * s_.kernel_.value(r);
+                              num += vw * s_.ext_u_[b];
+                              den += vw;
+                            });
+    return den > 0 ? Vec<D>(num / den) : Vec<D>::Zero();
+  }
+
+  // Several fluids: sum_b (m_b / rho0_b) W(x_c - r_b), the particles' reference volume per unit
+  // volume (one where the fluids fill space as they should), and sum_b m_b W (x_c - r_b).
+  void mesh_volume_fraction(std::vector<double>& out) const { mesh_sum(s_.ext_v0_, out); }
+  void mesh_mass(std::vector<double>& out) const { mesh_sum(s_.ext_m_, out); }
+  void mesh_sum(const std::vector<double>& weight, std::vector<double>& out) const {
+    out.assign(mesh_.size(), 0.0);
+#pragma omp parallel for schedule(static) if (mesh_.size() >= kParallelThreshold)
+    for (std::size_t c = 0; c < mesh_.size(); ++c) {
+      double sum = 0;
+      s_.cells_.for_each_near(
+          s_.ext_r_, mesh_.centre(c), s_.kernel_.support(),
+          [&](int b, const Vec<D>&, double r) { sum += weight[b] * s_.kernel_.value(r); });
       out[c] = sum;
     }
   }
@@ -179,6 +300,7 @@ class IncompressibleCorrector {
   AuxMesh<D> mesh_;
   PoissonSolver<D> projection_;
   std::unique_ptr<PoissonSolver<D>> density_;
+  bool multiphase_ = false;
   std::vector<double> rho_n_, rho_tilde_, rhs_, beta_, phi_, psi_, pressure_;
   std::vector<Vec<D>> u_div_;
 };

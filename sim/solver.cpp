@@ -46,11 +46,29 @@ Solver<D>::Solver(const SolverParams<D>& params, Particles<D> initial, double ti
       throw std::invalid_argument("a periodic side needs a periodic opposite side (axis " +
                                   std::to_string(k) + ")");
   }
-  // The cell mesh covers the domain and the ghost layer of width 2h around it.
+  multiphase_ = !params_.phases.empty();
+  for (std::size_t a = 0; a < ps_.size(); ++a)
+    if (ps_.phase[a] < 0 ||
+        (multiphase_ ? static_cast<std::size_t>(ps_.phase[a]) >= params_.phases.size()
+                     : ps_.phase[a] != 0))
+      throw std::invalid_argument("particle " + std::to_string(ps_.id[a]) + " has phase " +
+                                  std::to_string(ps_.phase[a]) + ", which the scene does not have");
+  for (const auto& ph : params_.phases)
+    if (!(ph.rho0 > 0) || !(ph.nu >= 0))
+      throw std::invalid_argument("every fluid needs a density > 0 and a viscosity >= 0");
+  setup_open_boundaries(step == 0);
+  // The cell mesh covers the domain and the ghost layer of width 2h around it (beyond an open side,
+  // its zone too).
   cell_bounds_ = params_.domain;
   for (int k = 0; k < D; ++k) {
     cell_bounds_.lo[k] -= kernel_.support();
     cell_bounds_.hi[k] += kernel_.support();
+  }
+  for (const auto& o : open_sides_) {
+    if (o.side == 0)
+      cell_bounds_.lo[o.axis] -= o.width;
+    else
+      cell_bounds_.hi[o.axis] += o.width;
   }
   if (params_.scheme != Scheme::Wcsph)
     corrector_ = std::make_unique<IncompressibleCorrector<D>>(*this);
@@ -87,7 +105,14 @@ void Solver<D>::build_neighbourhood() {
     const std::size_t src = i < n ? i : static_cast<std::size_t>(ghosts_.source[i - n]);
     ext_rho_[i] = ps_.rho[src];
     ext_p_[i] = ps_.p[src];
-    ext_mu_[i] = ps_.rho[src] * params_.nu;
+    ext_mu_[i] = ps_.rho[src] * (multiphase_ ? phase_nu(ps_.phase[src]) : params_.nu);
+  }
+  if (multiphase_) {
+    ext_v0_.resize(nt);
+    for (std::size_t i = 0; i < nt; ++i) {
+      const std::size_t src = i < n ? i : static_cast<std::size_t>(ghosts_.source[i - n]);
+      ext_v0_[i] = ps_.m[src] / phase_rho0(ps_.phase[src]);
+    }
   }
   refresh_ghost_velocities();
   cells_.build(ext_r_, cell_bounds_, kernel_.support());
@@ -122,7 +147,14 @@ void Solver<D>::compute_density() {
     ps_.rho[a] = nd ? ps_.m[a] * (sum_[a] + w0) : sum_[a] + ps_.m[a] * w0;
   for (std::size_t a = 0; a < n; ++a) ext_rho_[a] = ps_.rho[a];
   for (std::size_t g = 0; g < ghosts_.size(); ++g) ext_rho_[n + g] = ps_.rho[ghosts_.source[g]];
-  for (std::size_t i = 0; i < n + ghosts_.size(); ++i) ext_mu_[i] = ext_rho_[i] * params_.nu;
+  if (multiphase_) {
+    for (std::size_t i = 0; i < n + ghosts_.size(); ++i) {
+      const std::size_t src = i < n ? i : static_cast<std::size_t>(ghosts_.source[i - n]);
+      ext_mu_[i] = ext_rho_[i] * phase_nu(ps_.phase[src]);
+    }
+  } else {
+    for (std::size_t i = 0; i < n + ghosts_.size(); ++i) ext_mu_[i] = ext_rho_[i] * params_.nu;
+  }
 }
 
 template <int D>
@@ -135,7 +167,8 @@ void Solver<D>::compute_pressure() {
         ps_.p[a] = c2 * ps_.rho[a];
       } else {
         const double g = params_.tait_gamma;
-        ps_.p[a] = params_.rho0 * c2 / g * (std::pow(ps_.rho[a] / params_.rho0, g) - 1.0);
+        const double r0 = multiphase_ ? phase_rho0(ps_.phase[a]) : params_.rho0;
+        ps_.p[a] = r0 * c2 / g * (std::pow(ps_.rho[a] / r0, g) - 1.0);
       }
     }
   }
@@ -152,7 +185,11 @@ void Solver<D>::compute_accelerations() {
   cells_.for_each_pair(ext_r_, n, kernel_.support(),
                        MomentumSum<D>{kernel_, ext_u_, ext_m_, ext_rho_, ext_p_, ext_mu_, acc_, n,
                                       eta2, params_.scheme == Scheme::Wcsph});
-  for (std::size_t a = 0; a < n; ++a) acc_[a] += params_.gravity;
+  if (params_.body_force_field) {
+    for (std::size_t a = 0; a < n; ++a) acc_[a] += params_.body_force_field(ps_.r[a], time_);
+  } else {
+    for (std::size_t a = 0; a < n; ++a) acc_[a] += params_.gravity;
+  }
 }
 
 template <int D>
@@ -162,7 +199,9 @@ TimeStepLimits Solver<D>::limits() const {
   double umax = params_.velocity_scale;
   for (const auto& u : ps_.u) umax = std::max(umax, u.norm());
   if (umax > 0) lim.cfl = params_.cfl_coefficient * h / umax;
-  if (params_.nu > 0) lim.viscous = params_.viscous_coefficient * h * h / params_.nu;
+  double nu = params_.nu;
+  for (const auto& ph : params_.phases) nu = std::max(nu, ph.nu);
+  if (nu > 0) lim.viscous = params_.viscous_coefficient * h * h / nu;
   const double g = params_.gravity.norm();
   if (g > 0) lim.body_force = params_.force_coefficient * std::sqrt(h / g);
   if (params_.scheme == Scheme::Wcsph)
@@ -215,13 +254,27 @@ template <int D>
 void Solver<D>::step(double dt) {
   const std::size_t n = ps_.size();
   step_limits_ = limits();  // the limits this step was taken under, for the blow-up report
+  if (!open_sides_.empty()) {
+    classify_zones();
+    set_zone_velocities(true, false);  // prescribed at inlets
+  }
   // Right-hand sides at r^n: forces F_ab and body force, eq. (2.9).
   compute_accelerations();
   // First-order Euler, eqs. (4.1)-(4.2): U* = U^n + dt (g - sum_b F_ab); for the incompressible
   // schemes the projection (3.4) then gives U^{n+1}; positions move with U^{n+1}; the density
-  // correction (3.12) then moves them to r^{n+1}.
+  // correction (3.12) then moves them to r^{n+1}. Zone particles keep their zone velocity.
+  if (open_sides_.empty()) {
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-  for (std::size_t a = 0; a < n; ++a) ps_.u[a] += dt * acc_[a];
+    for (std::size_t a = 0; a < n; ++a) ps_.u[a] += dt * acc_[a];
+  } else {
+    for (std::size_t a = 0; a < n; ++a)
+      if (zone_[a] < 0) ps_.u[a] += dt * acc_[a];
+    // Outlets: extrapolated from U*, so that the outlet zone does not hold the fluid back (with
+    // U^n there, the projection would see the step's change of the outflow as a divergence at the
+    // outlet face and undo it).
+    refresh_ghost_velocities();
+    set_zone_velocities(false, true);
+  }
   if (corrector_) corrector_->project(dt);
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
   for (std::size_t a = 0; a < n; ++a) ps_.r[a] += dt * ps_.u[a];
@@ -232,6 +285,7 @@ void Solver<D>::step(double dt) {
   time_ += dt;
   ++step_;
   last_dt_ = dt;
+  if (!open_sides_.empty()) update_open_boundaries(dt);
   check_blow_up(dt);
   if (neighbourhood_current_)
     refresh_ghost_velocities();
@@ -299,16 +353,38 @@ template <int D>
 void Solver<D>::compute_diagnostics() {
   const std::size_t n = ps_.size();
   Diagnostics d;
-  double mean = 0;
-  for (std::size_t a = 0; a < n; ++a) {
-    d.kinetic_energy += 0.5 * ps_.m[a] * ps_.u[a].squaredNorm();
-    d.max_speed = std::max(d.max_speed, ps_.u[a].norm());
-    mean += ps_.rho[a];
+  if (!multiphase_ && open_sides_.empty()) {
+    double mean = 0;
+    for (std::size_t a = 0; a < n; ++a) {
+      d.kinetic_energy += 0.5 * ps_.m[a] * ps_.u[a].squaredNorm();
+      d.max_speed = std::max(d.max_speed, ps_.u[a].norm());
+      mean += ps_.rho[a];
+    }
+    mean /= static_cast<double>(std::max<std::size_t>(n, 1));
+    double var = 0;
+    for (std::size_t a = 0; a < n; ++a) var += (ps_.rho[a] - mean) * (ps_.rho[a] - mean);
+    d.density_rms =
+        std::sqrt(var / static_cast<double>(std::max<std::size_t>(n, 1))) / params_.rho0;
+  } else {
+    // Several fluids or open boundaries: rho / rho0 of each particle's own fluid, over the
+    // particles in the fluid domain (the zones' random layout is not the fluid's state).
+    double mean = 0, count = 0;
+    for (std::size_t a = 0; a < n; ++a) {
+      d.kinetic_energy += 0.5 * ps_.m[a] * ps_.u[a].squaredNorm();
+      d.max_speed = std::max(d.max_speed, ps_.u[a].norm());
+      if (zone_of(ps_.r[a]) != Zone::Fluid) continue;
+      mean += ps_.rho[a] / phase_rho0(ps_.phase[a]);
+      count += 1;
+    }
+    mean /= std::max(count, 1.0);
+    double var = 0;
+    for (std::size_t a = 0; a < n; ++a) {
+      if (zone_of(ps_.r[a]) != Zone::Fluid) continue;
+      const double x = ps_.rho[a] / phase_rho0(ps_.phase[a]) - mean;
+      var += x * x;
+    }
+    d.density_rms = std::sqrt(var / std::max(count, 1.0));
   }
-  mean /= static_cast<double>(std::max<std::size_t>(n, 1));
-  double var = 0;
-  for (std::size_t a = 0; a < n; ++a) var += (ps_.rho[a] - mean) * (ps_.rho[a] - mean);
-  d.density_rms = std::sqrt(var / static_cast<double>(std::max<std::size_t>(n, 1))) / params_.rho0;
   if (corrector_) d.mesh_density_rms = corrector_->mesh_density_rms();
   diag_ = d;
   divergence_current_ = false;
@@ -344,6 +420,7 @@ template <int D>
 void Solver<D>::apply_projection(double dt) {
   if (!corrector_) throw std::logic_error("apply_projection: not an incompressible scheme");
   if (!neighbourhood_current_) build_neighbourhood();
+  if (!open_sides_.empty()) classify_zones();
   corrector_->project(dt);
   refresh_ghost_velocities();
   compute_diagnostics();
@@ -352,6 +429,7 @@ void Solver<D>::apply_projection(double dt) {
 template <int D>
 void Solver<D>::apply_density_correction() {
   if (!corrector_) throw std::logic_error("apply_density_correction: not an incompressible scheme");
+  if (!open_sides_.empty()) classify_zones();
   corrector_->correct_density();
   reflect_at_walls();
   build_neighbourhood();
@@ -402,6 +480,273 @@ std::vector<Vec<D>> Solver<D>::interpolate_velocity(const std::vector<Vec<D>>& p
         den > 0 ? Vec<D>(num / den) : Vec<D>::Constant(std::numeric_limits<double>::quiet_NaN());
   }
   return out;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Open boundaries (section 4.4). An inlet side has a zone of thickness w outside its face, filled
+// with particles that move with the prescribed velocity; they take part in the SPH sums (so the
+// fluid next to the face sees full kernel support) and become fluid particles when they cross the
+// face. New particles enter the zone at its upstream end: the face is divided into slots of about
+// dx, each slot accumulates the volume u_n dt A_slot swept through it, and whenever that reaches a
+// particle's volume dx^D a particle is created at a random position across the slot, as far
+// downstream as the excess volume says. An outlet side has a zone too: fluid particles that cross
+// the face move on with the velocity extrapolated from the fluid just inside (zero normal
+// gradient) and are removed at the end of the zone. The auxiliary mesh takes an inlet face as a
+// wall (the velocity is given: zero normal derivative of the pressure) and an outlet face as the
+// reference pressure (zero Dirichlet).
+
+template <int D>
+void Solver<D>::setup_open_boundaries(bool fresh_run) {
+  const double dx = params_.spacing > 0 ? params_.spacing : params_.h / 1.3;
+  for (int k = 0; k < D; ++k)
+    for (int s = 0; s < 2; ++s) {
+      const auto& side = params_.sides[k][s];
+      if (side.kind != SideKind::Inlet && side.kind != SideKind::Outlet) continue;
+      OpenSide o;
+      o.axis = k;
+      o.side = s;
+      o.inlet = side.kind == SideKind::Inlet;
+      o.width = side.zone_width > 0 ? side.zone_width : kernel_.support();
+      o.phase = o.inlet ? side.phase : 0;
+      if (o.phase < 0 ||
+          (multiphase_ ? static_cast<std::size_t>(o.phase) >= params_.phases.size() : o.phase != 0))
+        throw std::invalid_argument("an inlet names a phase the scene does not have");
+      o.slot_count = 1;
+      for (int b = 0; b < D; ++b) {
+        if (b == k) {
+          o.slots[b] = 1;
+          o.slot_size[b] = 0;
+          continue;
+        }
+        const double ext = params_.domain.hi[b] - params_.domain.lo[b];
+        o.slots[b] = std::max(1, static_cast<int>(std::lround(ext / dx)));
+        o.slot_size[b] = ext / o.slots[b];
+        o.slot_count *= static_cast<std::size_t>(o.slots[b]);
+      }
+      o.first_slot = slot_volume_.size();
+      slot_volume_.resize(slot_volume_.size() + (o.inlet ? o.slot_count : 0), 0.0);
+      open_sides_.push_back(o);
+    }
+  if (open_sides_.empty()) return;
+  for (int k = 0; k < D; ++k)
+    if (params_.sides[k][0].kind == SideKind::Periodic &&
+        std::any_of(open_sides_.begin(), open_sides_.end(),
+                    [&](const OpenSide& o) { return o.axis == k; }))
+      throw std::invalid_argument("an open side cannot be periodic");
+  rng_.seed(params_.seed);
+  next_id_ = ps_.size() ? *std::max_element(ps_.id.begin(), ps_.id.end()) + 1 : 0;
+  if (!fresh_run) return;
+  // A fresh run fills the zones: lattice columns at the slots, the inlet's across the slot at
+  // random, the outlet's at the slot centres (the continuation of the initial lattice).
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  for (const auto& o : open_sides_) {
+    const double rho0 = phase_rho0(o.phase);
+    double area = 1.0;
+    for (int b = 0; b < D; ++b)
+      if (b != o.axis) area *= o.slot_size[b];
+    const double vp = std::pow(dx, D), along = vp / area;
+    const double face = o.side ? params_.domain.hi[o.axis] : params_.domain.lo[o.axis];
+    const double outward = o.side ? 1.0 : -1.0;
+    for (std::size_t j = 0; j < o.slot_count; ++j) {
+      Vec<D> base = Vec<D>::Zero();
+      std::size_t rem = j;
+      for (int b = 0; b < D; ++b) {
+        if (b == o.axis) continue;
+        const std::size_t ib = rem % static_cast<std::size_t>(o.slots[b]);
+        rem /= static_cast<std::size_t>(o.slots[b]);
+        base[b] = params_.domain.lo[b] + static_cast<double>(ib) * o.slot_size[b];
+      }
+      double d_last = 0;
+      for (int i = 0;; ++i) {
+        const double d = (i + 0.5) * along;
+        if (d > o.width) break;
+        d_last = d;
+        Vec<D> x = base;
+        for (int b = 0; b < D; ++b)
+          if (b != o.axis) x[b] += (o.inlet ? uni(rng_) : 0.5) * o.slot_size[b];
+        x[o.axis] = face + outward * d;
+        Vec<D> u = Vec<D>::Zero();
+        if (o.inlet) {
+          const auto& side = params_.sides[o.axis][o.side];
+          u = side.profile ? side.profile(x, time_) : side.velocity;
+        }
+        ps_.push_back(x, u, rho0 * vp, rho0, o.phase, next_id_++);
+      }
+      if (o.inlet) slot_volume_[o.first_slot + j] = (o.width - d_last) * area;
+    }
+  }
+}
+
+template <int D>
+int Solver<D>::open_side_of(const Vec<D>& x) const {
+  for (std::size_t i = 0; i < open_sides_.size(); ++i) {
+    const auto& o = open_sides_[i];
+    if (o.side == 0 ? x[o.axis] < params_.domain.lo[o.axis] : x[o.axis] > params_.domain.hi[o.axis])
+      return static_cast<int>(i);
+  }
+  return -1;
+}
+
+template <int D>
+Zone Solver<D>::zone_of(const Vec<D>& x) const {
+  const int i = open_side_of(x);
+  if (i < 0) return Zone::Fluid;
+  return open_sides_[static_cast<std::size_t>(i)].inlet ? Zone::Inlet : Zone::Outlet;
+}
+
+template <int D>
+void Solver<D>::classify_zones() {
+  zone_.resize(ps_.size());
+  for (std::size_t a = 0; a < ps_.size(); ++a)
+    zone_[a] = static_cast<std::int8_t>(open_side_of(ps_.r[a]));
+}
+
+template <int D>
+void Solver<D>::set_zone_velocities(bool inlets, bool outlets) {
+  if (!neighbourhood_current_) build_neighbourhood();
+  const std::size_t n = ps_.size();
+  bool changed = false;
+  for (std::size_t a = 0; a < n; ++a) {
+    if (zone_[a] < 0) continue;
+    const auto& o = open_sides_[static_cast<std::size_t>(zone_[a])];
+    const auto& side = params_.sides[o.axis][o.side];
+    if (o.inlet) {
+      if (!inlets) continue;
+      ps_.u[a] = side.profile ? side.profile(ps_.r[a], time_) : side.velocity;
+      changed = true;
+      continue;
+    }
+    if (!outlets) continue;
+    // Outlet: the Shepard interpolant of the fluid's velocity at the point h inside the face.
+    Vec<D> x = ps_.r[a];
+    x[o.axis] = o.side ? params_.domain.hi[o.axis] - params_.h : params_.domain.lo[o.axis] + params_.h;
+    Vec<D> num = Vec<D>::Zero();
+    double den = 0;
+    cells_.for_each_near(ext_r_, x, kernel_.support(), [&](int b, const Vec<D>&, double r) {
+      const std::size_t src =
+          static_cast<std::size_t>(b) < n ? static_cast<std::size_t>(b) : ghosts_.source[b - n];
+      if (zone_[src] >= 0) return;
+      const double vw = ext_m_[b] / ext_rho_[b] * kernel_.value(r);
+      num += vw * ext_u_[b];
+      den += vw;
+    });
+    if (den > 0) {
+      ps_.u[a] = num / den;
+      changed = true;
+    }
+  }
+  if (changed) refresh_ghost_velocities();
+}
+
+template <int D>
+void Solver<D>::update_open_boundaries(double dt) {
+  const std::size_t n = ps_.size();
+  // Mass crossing the faces during the step.
+  std::vector<char> keep(n, 1);
+  for (std::size_t a = 0; a < n; ++a) {
+    const int now = open_side_of(ps_.r[a]), before = zone_[a];
+    if (now != before) {
+      if (before >= 0 && open_sides_[static_cast<std::size_t>(before)].inlet) mass_in_ += ps_.m[a];
+      if (now >= 0 && open_sides_[static_cast<std::size_t>(now)].inlet) mass_in_ -= ps_.m[a];
+      if (now >= 0 && !open_sides_[static_cast<std::size_t>(now)].inlet) mass_out_ += ps_.m[a];
+      if (before >= 0 && !open_sides_[static_cast<std::size_t>(before)].inlet)
+        mass_out_ -= ps_.m[a];
+    }
+    if (now >= 0) {  // beyond the end of its zone: removed
+      const auto& o = open_sides_[static_cast<std::size_t>(now)];
+      const double beyond = o.side ? ps_.r[a][o.axis] - params_.domain.hi[o.axis]
+                                   : params_.domain.lo[o.axis] - ps_.r[a][o.axis];
+      if (beyond > o.width) keep[a] = 0;
+    }
+  }
+  if (std::find(keep.begin(), keep.end(), 0) != keep.end()) {
+    std::size_t w = 0;
+    for (std::size_t a = 0; a < n; ++a) {
+      if (!keep[a]) continue;
+      if (w != a) {
+        ps_.r[w] = ps_.r[a];
+        ps_.u[w] = ps_.u[a];
+        ps_.m[w] = ps_.m[a];
+        ps_.rho[w] = ps_.rho[a];
+        ps_.p[w] = ps_.p[a];
+        ps_.phase[w] = ps_.phase[a];
+        ps_.id[w] = ps_.id[a];
+      }
+      ++w;
+    }
+    ps_.resize(w);
+  }
+  for (std::size_t i = 0; i < open_sides_.size(); ++i)
+    if (open_sides_[i].inlet) create_inlet_particles(i, dt);
+  neighbourhood_current_ = false;
+}
+
+template <int D>
+void Solver<D>::create_inlet_particles(std::size_t side_index, double dt) {
+  const auto& o = open_sides_[side_index];
+  const auto& side = params_.sides[o.axis][o.side];
+  const double dx = params_.spacing > 0 ? params_.spacing : params_.h / 1.3;
+  const double vp = std::pow(dx, D), rho0 = phase_rho0(o.phase);
+  double area = 1.0;
+  for (int b = 0; b < D; ++b)
+    if (b != o.axis) area *= o.slot_size[b];
+  const double face = o.side ? params_.domain.hi[o.axis] : params_.domain.lo[o.axis];
+  const double inward = o.side ? -1.0 : 1.0;
+  const double upstream = face - inward * o.width;  // the zone's outer end
+  const double t_n = time_ - dt;                    // the zone moved with the velocity at t^n
+  std::uniform_real_distribution<double> uni(0.0, 1.0);
+  for (std::size_t j = 0; j < o.slot_count; ++j) {
+    Vec<D> x = Vec<D>::Zero();
+    std::size_t rem = j;
+    for (int b = 0; b < D; ++b) {
+      if (b == o.axis) continue;
+      const std::size_t ib = rem % static_cast<std::size_t>(o.slots[b]);
+      rem /= static_cast<std::size_t>(o.slots[b]);
+      x[b] = params_.domain.lo[b] + (static_cast<double>(ib) + 0.5) * o.slot_size[b];
+    }
+    x[o.axis] = upstream;
+    const Vec<D> u_end = side.profile ? side.profile(x, t_n) : side.velocity;
+    double& vol = slot_volume_[o.first_slot + j];
+    vol += std::max(0.0, inward * u_end[o.axis]) * area * dt;
+    while (vol >= vp) {
+      vol -= vp;
+      Vec<D> xn = x;
+      for (int b = 0; b < D; ++b)
+        if (b != o.axis) xn[b] += (uni(rng_) - 0.5) * o.slot_size[b];
+      xn[o.axis] = upstream + inward * vol / area;
+      const Vec<D> un = side.profile ? side.profile(xn, time_) : side.velocity;
+      ps_.push_back(xn, un, rho0 * vp, rho0, o.phase, next_id_++);
+    }
+  }
+}
+
+template <int D>
+OpenBoundaryState Solver<D>::open_boundary_state() const {
+  OpenBoundaryState s;
+  s.slot_volume = slot_volume_;
+  s.mass_in = mass_in_;
+  s.mass_out = mass_out_;
+  s.next_id = next_id_;
+  std::ostringstream os;
+  os << rng_;
+  s.rng = os.str();
+  return s;
+}
+
+template <int D>
+void Solver<D>::restore_open_boundary_state(const OpenBoundaryState& s) {
+  if (s.slot_volume.size() != slot_volume_.size())
+    throw std::invalid_argument("the saved inlet state has " + std::to_string(s.slot_volume.size()) +
+                                " slots, the scene " + std::to_string(slot_volume_.size()));
+  slot_volume_ = s.slot_volume;
+  mass_in_ = s.mass_in;
+  mass_out_ = s.mass_out;
+  next_id_ = std::max(next_id_, s.next_id);
+  if (!s.rng.empty()) {
+    std::istringstream is(s.rng);
+    is >> rng_;
+    if (!is) throw std::invalid_argument("the saved random-number state cannot be read");
+  }
 }
 
 template class Solver<1>;

@@ -9,6 +9,7 @@
 
 #include <limits>
 #include <memory>
+#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -28,6 +29,12 @@ enum class Eos {
 const char* to_string(Scheme s);
 const char* to_string(Eos e);
 
+// One fluid of a multi-fluid scene (phase index = position in SolverParams::phases).
+struct PhaseParams {
+  double rho0 = 1.0;  // reference density
+  double nu = 0.0;    // kinematic viscosity
+};
+
 template <int D>
 struct SolverParams {
   Box<D> domain;
@@ -36,6 +43,12 @@ struct SolverParams {
   double rho0 = 1.0;                // reference density
   double nu = 0.0;                  // kinematic viscosity (0: inviscid)
   Vec<D> gravity = Vec<D>::Zero();  // body force per unit mass
+  // Body force per unit mass at (x, t); when set it replaces `gravity` (which then only feeds the
+  // time-step limit as an estimate of the force's magnitude).
+  VectorField<D> body_force_field{};
+  // The fluids by phase index; empty: one fluid with rho0 and nu. When given, rho0 and nu above
+  // are those of phase 0.
+  std::vector<PhaseParams> phases{};
   Scheme scheme = Scheme::Wcsph;
   Eos eos = Eos::Tait;
   double sound_speed = 0.0;  // wcsph only
@@ -55,6 +68,25 @@ struct SolverParams {
   int projection_passes = 1;  // passes of the projection (3.4) per step (fixed-point iteration)
   bool refactor_density_matrix =
       false;  // (3.12): refactor per step instead of PCG with fixed factor
+
+  // Open boundaries (inlet and outlet sides, section 4.4).
+  double spacing = 0.0;     // initial particle spacing dx: size of the particles created at an inlet
+                            // (0: h / 1.3)
+  std::uint64_t seed = 1;   // random positions of the particles created at an inlet
+};
+
+// What a particle is, by where it is: in the fluid domain, or in the zone outside an inlet or an
+// outlet side (section 4.4). Zone particles take part in the SPH sums but move with a prescribed
+// (inlet) or extrapolated (outlet) velocity and are not corrected.
+enum class Zone : std::uint8_t { Fluid, Inlet, Outlet };
+
+// The state of the open boundaries that a restart needs besides the particles.
+struct OpenBoundaryState {
+  std::vector<double> slot_volume;  // per inlet slot: volume swept in since its last particle
+  double mass_in = 0.0;             // mass that entered the fluid domain through inlets
+  double mass_out = 0.0;            // mass that left it through outlets
+  std::int64_t next_id = 0;         // id of the next particle created
+  std::string rng;                  // std::mt19937_64 state (operator<<)
 };
 
 // The stability limits of the explicit step (DESIGN.md section 2); +inf where not applicable.
@@ -129,6 +161,20 @@ class Solver {
     last_dt_ = last_dt;
     wall_reflections_ = wall_reflections;
   }
+  // Open boundaries: does the scene have any, their state (for checkpoints) and its restoration.
+  bool has_open_boundaries() const { return !open_sides_.empty(); }
+  OpenBoundaryState open_boundary_state() const;
+  void restore_open_boundary_state(const OpenBoundaryState& s);
+  double mass_in() const { return mass_in_; }    // mass that entered through inlets so far
+  double mass_out() const { return mass_out_; }  // mass that left through outlets so far
+  Zone zone_of(const Vec<D>& x) const;
+  // Reference density and kinematic viscosity of a phase.
+  double phase_rho0(int phase) const {
+    return params_.phases.empty() ? params_.rho0 : params_.phases[phase].rho0;
+  }
+  double phase_nu(int phase) const {
+    return params_.phases.empty() ? params_.nu : params_.phases[phase].nu;
+  }
 
   // The corrections applied once to the current state, outside a step (for tests and tools):
   // the divergence projection (3.4) of the velocities with time step dt, and the density
@@ -161,6 +207,15 @@ class Solver {
   void reflect_at_walls();
   void check_blow_up(double dt);
   void compute_diagnostics();
+  // Open boundaries: classify the particles, set the zone velocities, and after the move count
+  // the mass crossing the inlet and outlet faces, remove the particles beyond the zones and create
+  // new ones in the inlet zones.
+  void setup_open_boundaries(bool fresh_run);
+  void classify_zones();
+  int open_side_of(const Vec<D>& x) const;  // index in open_sides_ of the zone holding x, or -1
+  void set_zone_velocities(bool inlets, bool outlets);
+  void update_open_boundaries(double dt);
+  void create_inlet_particles(std::size_t side_index, double dt);
 
   SolverParams<D> params_;
   CubicSpline<D> kernel_;
@@ -185,6 +240,28 @@ class Solver {
   std::vector<Vec<D>> acc_;
   std::vector<double> div_, sum_;
   std::vector<Vec<D>> u_work_;
+
+  // Multi-fluid scenes: reference volume m_b / rho0_phase(b) per extended particle.
+  bool multiphase_ = false;
+  std::vector<double> ext_v0_;
+
+  struct OpenSide {
+    int axis = 0, side = 0;
+    bool inlet = false;
+    double width = 0.0;  // zone thickness outside the face
+    int phase = 0;
+    // Inlet slots: a grid over the face (axes other than `axis`), one particle column each.
+    std::array<int, D> slots{};
+    Vec<D> slot_size = Vec<D>::Zero();
+    std::size_t first_slot = 0, slot_count = 0;  // range in slot_volume_
+  };
+  std::vector<OpenSide> open_sides_;
+  // Per particle at the start of the step: the open side whose zone holds it, -1 in the fluid.
+  std::vector<std::int8_t> zone_;
+  std::vector<double> slot_volume_;
+  double mass_in_ = 0.0, mass_out_ = 0.0;
+  std::int64_t next_id_ = 0;
+  std::mt19937_64 rng_;
 
   std::unique_ptr<IncompressibleCorrector<D>> corrector_;
   friend class IncompressibleCorrector<D>;

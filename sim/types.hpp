@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 
 namespace sph {
@@ -28,17 +29,26 @@ enum class SideKind : std::uint8_t {
   NoSlip,    // mirror particles with U' = 2 U_w - U
   FreeSlip,  // mirror particles with the normal component reversed
   Periodic,  // ghost copies from the opposite side
-  Inlet,     // open: particles created here (later issue)
-  Outlet,    // open: particles removed here (later issue)
+  Inlet,     // open: particles enter through an inlet zone with a prescribed velocity (4.4)
+  Outlet,    // open: particles leave through an outlet zone and are removed (4.4)
 };
 
 const char* to_string(SideKind k);
+
+// A vector field given at a point and a time (initial velocity, body force, inlet profile). The
+// solver calls it from one thread at a time.
+template <int D>
+using VectorField = std::function<Vec<D>(const Vec<D>& x, double t)>;
 
 // One side of the domain: its kind and, for walls, the wall velocity U_w.
 template <int D>
 struct Side {
   SideKind kind = SideKind::NoSlip;
   Vec<D> velocity = Vec<D>::Zero();
+  // Inlet only: the velocity of the particles in the inlet zone at (x, t); empty: `velocity`.
+  VectorField<D> profile{};
+  double zone_width = 0.0;  // inlet and outlet zone thickness outside the domain (0: 2h)
+  int phase = 0;            // inlet: phase of the particles created
 };
 
 // The 2D sides of a D-dimensional box: sides[axis][0] is the low side, [1] the high one.

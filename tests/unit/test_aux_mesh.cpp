@@ -259,6 +259,58 @@ TEST(PoissonSolver, NeumannConvergesSecondOrder2D) {
   expect_order(e, 1.8);
 }
 
+// An outlet face (x = 1: phi = 0, Dirichlet) with walls elsewhere, constant and variable
+// coefficient: phi = cos(pi x / 2) cos(pi y), regular problem (no mean removed), second order;
+// the mesh gradient at the face is the one-sided difference to the zero face value.
+double dirichlet_error(int n, bool variable, PoissonSolver<2>::VariableStrategy strategy) {
+  std::array<std::array<bool, 2>, 2> dir{};
+  dir[0][1] = true;
+  AuxMesh<2> mesh(unit_box<2>(), 1.0 / n, {false, false}, dir);
+  PoissonSolver<2> solver(mesh);
+  const double a = kPi / 2, b = kPi;
+  auto phi = [&](const Vec<2>& x) { return std::cos(a * x[0]) * std::cos(b * x[1]); };
+  // beta = 1 + x / 2: div(beta grad phi) = beta lap phi + (1/2) d phi/dx
+  auto beta = [&](const Vec<2>& x) { return variable ? 1.0 + 0.5 * x[0] : 1.0; };
+  auto q = [&](const Vec<2>& x) {
+    return -beta(x) * (a * a + b * b) * phi(x) -
+           (variable ? 0.5 * a * std::sin(a * x[0]) * std::cos(b * x[1]) : 0.0);
+  };
+  if (variable)
+    solver.set_coefficient(sample<2>(mesh, beta), strategy);
+  else
+    solver.set_constant_coefficient(1.0);
+  std::vector<double> out(mesh.size());
+  solver.solve(sample<2>(mesh, q), out);
+  EXPECT_LT(solver.last_residual(), 1e-9);
+  // Interpolation decays linearly to zero on the face and is zero beyond it.
+  EXPECT_NEAR(mesh.interpolate(out, Vec<2>(1.0, 0.3)), 0.0, 1e-12);
+  EXPECT_NEAR(mesh.interpolate(out, Vec<2>(1.2, 0.3)), 0.0, 1e-12);
+  return max_abs_diff(out, sample<2>(mesh, phi));
+}
+
+TEST(PoissonSolver, DirichletOutletFaceConvergesSecondOrder2D) {
+  for (bool variable : {false, true})
+    for (auto strategy : {PoissonSolver<2>::VariableStrategy::Refactor,
+                          PoissonSolver<2>::VariableStrategy::PreconditionedCG}) {
+      std::vector<double> e;
+      for (int n : {16, 32, 64}) e.push_back(dirichlet_error(n, variable, strategy));
+      expect_order(e, 1.8);
+      EXPECT_LT(e.back(), 2e-3) << "variable " << variable;
+    }
+}
+
+TEST(AuxMesh, GradientAtADirichletFaceIsTheOneSidedDifference) {
+  std::array<std::array<bool, 2>, 2> dir{};
+  dir[0][0] = true;
+  AuxMesh<2> mesh(unit_box<2>(), 0.25, {false, false}, dir);
+  std::vector<double> f(mesh.size(), 1.0);
+  // On the face x = 0: (phi_0 - (-phi_0)) / dx = 2 / 0.25; tangential gradient zero.
+  const Vec<2> g = mesh.gradient(f, Vec<2>(0.0, 0.4));
+  EXPECT_NEAR(g[0], 8.0, 1e-12);
+  EXPECT_NEAR(g[1], 0.0, 1e-12);
+  EXPECT_THROW(AuxMesh<2>(unit_box<2>(), 0.25, {true, false}, dir), std::invalid_argument);
+}
+
 TEST(PoissonSolver, PeriodicConvergesSecondOrder2D) {
   std::vector<double> e;
   for (int n : {16, 32, 64}) {
