@@ -174,6 +174,14 @@ double AuxMesh<D>::interpolate(std::span<const double> field, const Vec<D>& x) c
 
 template <int D>
 Vec<D> AuxMesh<D>::gradient(std::span<const double> field, const Vec<D>& x) const {
+  return flux(field, {}, x);
+}
+
+template <int D>
+Vec<D> AuxMesh<D>::flux(std::span<const double> field, std::span<const double> beta,
+                        const Vec<D>& x) const {
+  const bool weighted = !beta.empty();
+  auto harmonic = [](double a, double b) { return 2.0 * a * b / (a + b); };
   // Centre brackets of every axis (used across the component's own axis).
   std::array<std::array<std::size_t, 2>, D> off{};
   std::array<std::array<double, 2>, D> wc{};
@@ -211,12 +219,16 @@ Vec<D> AuxMesh<D>::gradient(std::span<const double> field, const Vec<D>& x) cons
         const int kp = (k == n) ? 0 : k;
         const int km = (k == 0) ? n - 1 : k - 1;
         fg = (field[base + kp * st] - field[base + km * st]) * inv_dx;
+        if (weighted) fg *= harmonic(beta[base + kp * st], beta[base + km * st]);
       } else if (k > 0 && k < n) {
         fg = (field[base + k * st] - field[base + (k - 1) * st]) * inv_dx;
+        if (weighted) fg *= harmonic(beta[base + k * st], beta[base + (k - 1) * st]);
       } else if (k == 0 && dirichlet_[a][0]) {
         fg = 2.0 * field[base] * inv_dx;  // (phi_0 - (-phi_0)) / dx
+        if (weighted) fg *= beta[base];
       } else if (k == n && dirichlet_[a][1]) {
         fg = -2.0 * field[base + (n - 1) * st] * inv_dx;
+        if (weighted) fg *= beta[base + (n - 1) * st];
       }
       sum += w * fg;
     }

@@ -52,6 +52,11 @@ class AuxMesh {
   // carries exactly zero, a Dirichlet face the one-sided difference to the zero face value. It is
   // the gradient whose discrete divergence is the solver's Laplacian.
   Vec<D> gradient(std::span<const double> field, const Vec<D>& x) const;
+  // The same for the flux beta grad phi: each face difference times the face coefficient (the
+  // harmonic mean of its two cells' beta, as in PoissonSolver), then interpolated. Where beta
+  // jumps (two fluids, beta = rho_ref / rho) the flux is continuous and the gradient is not, so
+  // the flux is what interpolates without smearing the jump into the particles nearby.
+  Vec<D> flux(std::span<const double> field, std::span<const double> beta, const Vec<D>& x) const;
 
   // Index distance between neighbouring cells along an axis (1 for x).
   std::size_t stride(int axis) const { return stride_[axis]; }

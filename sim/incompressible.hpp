@@ -22,7 +22,10 @@
 //
 // Several fluids (phase densities rho0_k): the projection solves div(beta grad psi) = div U* with
 // beta = rho_ref / rho at the cell centres (rho the Shepard mean of the particles' reference
-// densities, rho_ref that of phase 0) and U_a^{n+1} = U*_a - (rho_ref / rho0_a) grad psi; the
+// densities, rho_ref that of phase 0) and U_a^{n+1} = U*_a - (beta grad psi)(r_a), the face fluxes
+// interpolated (continuous across the interface, unlike grad psi: interpolating grad psi and
+// dividing by the particle's own density gives the particles next to the interface a spurious
+// buoyancy that makes the two fluids' rows pass through each other); the
 // density correction drives the sum of the particles' reference volumes, sum_b (m_b / rho0_b) W,
 // to one (eq. 3.12 divided by each fluid's rho0, so the density jump between the fluids is not a
 // defect to be corrected), with beta = that sum at r^n.
@@ -73,9 +76,8 @@ class IncompressibleCorrector {
       mesh_volume_fraction(beta_);
       mesh_mass(rho_tilde_);
       for (std::size_t c = 0; c < mesh_.size(); ++c)
-        beta_[c] = beta_[c] > 0 && rho_tilde_[c] > 0
-                       ? s_.params_.rho0 * beta_[c] / rho_tilde_[c]
-                       : 1.0;
+        beta_[c] =
+            beta_[c] > 0 && rho_tilde_[c] > 0 ? s_.params_.rho0 * beta_[c] / rho_tilde_[c] : 1.0;
       projection_.set_coefficient(beta_, PoissonSolver<D>::VariableStrategy::PreconditionedCG);
     }
     for (int pass = 0; pass < passes; ++pass) {
@@ -89,8 +91,7 @@ class IncompressibleCorrector {
         pressure_[a] += to_pressure * mesh_.interpolate(psi_, ps.r[a]);
         if (open && s_.zone_[a] >= 0) continue;  // zone velocities are given
         if (multiphase_)
-          ps.u[a] -= (s_.params_.rho0 / s_.phase_rho0(ps.phase[a])) *
-                     mesh_.gradient(psi_, ps.r[a]);  // eq. (3.3)
+          ps.u[a] -= mesh_.flux(psi_, beta_, ps.r[a]);  // eq. (3.3): (dt/rho) grad dP1
         else
           ps.u[a] -= mesh_.gradient(psi_, ps.r[a]);  // eq. (3.3)
       }
@@ -129,7 +130,7 @@ class IncompressibleCorrector {
     const bool open = !s_.open_sides_.empty();
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
     for (std::size_t a = 0; a < n; ++a) {
-      if (open && s_.zone_[a] >= 0) continue;  // zone particles move with the zone velocity
+      if (open && s_.zone_[a] >= 0) continue;    // zone particles move with the zone velocity
       ps.r[a] -= mesh_.gradient(phi_, ps.r[a]);  // eq. (3.7)
     }
     s_.wrap_periodic();
@@ -155,8 +156,8 @@ class IncompressibleCorrector {
   double mesh_density_rms() {
     if (multiphase_) {  // the sum of reference volumes, already relative to one
       mesh_volume_fraction(rho_n_);
-      const double mean = std::accumulate(rho_n_.begin(), rho_n_.end(), 0.0) /
-                          static_cast<double>(rho_n_.size());
+      const double mean =
+          std::accumulate(rho_n_.begin(), rho_n_.end(), 0.0) / static_cast<double>(rho_n_.size());
       double var = 0;
       for (double r : rho_n_) var += (r - mean) * (r - mean);
       return std::sqrt(var / static_cast<double>(rho_n_.size()));
@@ -233,8 +234,8 @@ class IncompressibleCorrector {
     double sum = 0;
     for (double v : q) sum += v;
     sum *= mesh_.cell_volume();
-    const double add = (f_out - f_in - sum) /
-                       (static_cast<double>(inlet_cells.size()) * mesh_.cell_volume());
+    const double add =
+        (f_out - f_in - sum) / (static_cast<double>(inlet_cells.size()) * mesh_.cell_volume());
     for (std::size_t c : inlet_cells) q[c] += add;
   }
 
@@ -275,24 +276,25 @@ class IncompressibleCorrector {
     out.assign(mesh_.size(), 0.0);
     const auto& w = s_.kernel_;
     s_.impermeable_velocities(u_div_);
+    // One pass: with S = sum_b V_b W, U_S = sum_b V_b W U_b, G = sum_b V_b U_b . grad W and
+    // G_1 = sum_b V_b grad W, the sum above is G - (U_S / S) . G_1.
 #pragma omp parallel for schedule(static) if (mesh_.size() >= kParallelThreshold)
     for (std::size_t c = 0; c < mesh_.size(); ++c) {
       const Vec<D> xc = mesh_.centre(c);
-      Vec<D> num = Vec<D>::Zero();
-      double den = 0;
-      s_.cells_.for_each_near(s_.ext_r_, xc, w.support(), [&](int b, const Vec<D>&, double r) {
-        const double vw = s_.ext_m_[b] / s_.ext_rho_[b] * w.value(r);
+      Vec<D> num = Vec<D>::Zero(), g1 = Vec<D>::Zero();
+      double den = 0, g = 0;
+      s_.cells_.for_each_near(s_.ext_r_, xc, w.support(), [&](int b, const Vec<D>& rxb, double r) {
+        const double v = s_.ext_m_[b] / s_.ext_rho_[b];
+        const double vw = v * w.value(r);
         num += vw * u_div_[b];
         den += vw;
+        // grad_x W(x - r_b) = -grad_b W
+        const Vec<D> gw = v * w.gradient(rxb, r);
+        g += u_div_[b].dot(gw);
+        g1 += gw;
       });
       if (den <= 0) continue;
-      const Vec<D> uc = num / den;
-      double div = 0;
-      s_.cells_.for_each_near(s_.ext_r_, xc, w.support(), [&](int b, const Vec<D>& rxb, double r) {
-        // grad_x W(x - r_b) = -grad_b W
-        div += s_.ext_m_[b] / s_.ext_rho_[b] * (u_div_[b] - uc).dot(w.gradient(rxb, r));
-      });
-      out[c] = div;
+      out[c] = g - (num / den).dot(g1);
     }
   }
 

@@ -3,6 +3,7 @@
 
 #include "types.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -23,26 +24,20 @@ class CubicSpline {
     if constexpr (D == 3) return 1.0 / (std::numbers::pi * h * h * h);
   }
 
-  // W(r, h) for a distance r >= 0.
+  // W(r, h) for a distance r >= 0. Written without branches as W = C [(2 - q)_+^3 / 4 - (1 -
+  // q)_+^3] (x_+ = max(x, 0)), which is eq. (2.4) piece by piece: in a disordered particle set the
+  // branch on q < 1 is unpredictable and costs more than the arithmetic.
   double value(double r) const {
     const double q = r * inv_h_;
-    if (q < 1.0) return c_ * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
-    if (q < 2.0) {
-      const double t = 2.0 - q;
-      return c_ * 0.25 * t * t * t;
-    }
-    return 0.0;
+    const double t = std::max(2.0 - q, 0.0), s = std::max(1.0 - q, 0.0);
+    return c_ * (0.25 * t * t * t - s * s * s);
   }
 
-  // dW/dr for a distance r >= 0 (negative inside the support).
+  // dW/dr for a distance r >= 0 (negative inside the support), branch-free like value().
   double derivative(double r) const {
     const double q = r * inv_h_;
-    if (q < 1.0) return c_ * inv_h_ * (-3.0 * q + 2.25 * q * q);
-    if (q < 2.0) {
-      const double t = 2.0 - q;
-      return -c_ * inv_h_ * 0.75 * t * t;
-    }
-    return 0.0;
+    const double t = std::max(2.0 - q, 0.0), s = std::max(1.0 - q, 0.0);
+    return c_ * inv_h_ * (3.0 * s * s - 0.75 * t * t);
   }
 
   // grad_a W(r_a - r_b) for rab = r_a - r_b at distance r = |rab|.

@@ -252,6 +252,7 @@ void Solver<D>::reflect_at_walls() {
 
 template <int D>
 void Solver<D>::step(double dt) {
+  if (params_.reorder_every > 0 && step_ % params_.reorder_every == 0) reorder_by_cell();
   const std::size_t n = ps_.size();
   step_limits_ = limits();  // the limits this step was taken under, for the blow-up report
   if (!open_sides_.empty()) {
@@ -294,6 +295,30 @@ void Solver<D>::step(double dt) {
   compute_density();
   compute_pressure();
   compute_diagnostics();
+}
+
+template <int D>
+void Solver<D>::reorder_by_cell() {
+  CellList<D> cl;
+  cl.build(ps_.r, cell_bounds_, kernel_.support());
+  const auto& order = cl.order();  // stable within a cell
+  bool sorted = true;
+  for (std::size_t i = 0; i < order.size() && sorted; ++i)
+    sorted = order[i] == static_cast<std::int32_t>(i);
+  if (sorted) return;
+  auto permute = [&](auto& v) {
+    auto tmp = v;
+    for (std::size_t i = 0; i < order.size(); ++i) v[i] = tmp[static_cast<std::size_t>(order[i])];
+  };
+  permute(ps_.r);
+  permute(ps_.u);
+  permute(ps_.m);
+  permute(ps_.rho);
+  permute(ps_.p);
+  permute(ps_.phase);
+  permute(ps_.id);
+  neighbourhood_current_ = false;
+  build_neighbourhood();
 }
 
 template <int D>
@@ -619,7 +644,8 @@ void Solver<D>::set_zone_velocities(bool inlets, bool outlets) {
     if (!outlets) continue;
     // Outlet: the Shepard interpolant of the fluid's velocity at the point h inside the face.
     Vec<D> x = ps_.r[a];
-    x[o.axis] = o.side ? params_.domain.hi[o.axis] - params_.h : params_.domain.lo[o.axis] + params_.h;
+    x[o.axis] =
+        o.side ? params_.domain.hi[o.axis] - params_.h : params_.domain.lo[o.axis] + params_.h;
     Vec<D> num = Vec<D>::Zero();
     double den = 0;
     cells_.for_each_near(ext_r_, x, kernel_.support(), [&](int b, const Vec<D>&, double r) {
@@ -736,8 +762,9 @@ OpenBoundaryState Solver<D>::open_boundary_state() const {
 template <int D>
 void Solver<D>::restore_open_boundary_state(const OpenBoundaryState& s) {
   if (s.slot_volume.size() != slot_volume_.size())
-    throw std::invalid_argument("the saved inlet state has " + std::to_string(s.slot_volume.size()) +
-                                " slots, the scene " + std::to_string(slot_volume_.size()));
+    throw std::invalid_argument("the saved inlet state has " +
+                                std::to_string(s.slot_volume.size()) + " slots, the scene " +
+                                std::to_string(slot_volume_.size()));
   slot_volume_ = s.slot_volume;
   mass_in_ = s.mass_in;
   mass_out_ = s.mass_out;

@@ -70,9 +70,14 @@ struct SolverParams {
       false;  // (3.12): refactor per step instead of PCG with fixed factor
 
   // Open boundaries (inlet and outlet sides, section 4.4).
-  double spacing = 0.0;     // initial particle spacing dx: size of the particles created at an inlet
-                            // (0: h / 1.3)
-  std::uint64_t seed = 1;   // random positions of the particles created at an inlet
+  double spacing = 0.0;    // initial particle spacing dx: size of the particles created at an inlet
+                           // (0: h / 1.3)
+  std::uint64_t seed = 1;  // random positions of the particles created at an inlet
+
+  // Every this many steps the particles are renumbered in cell order (a counting sort by cell), so
+  // that neighbours sit together in memory; 0: never. The order of the arrays is not part of the
+  // solution (ids identify particles), but results depend on it at round-off level.
+  int reorder_every = 0;
 };
 
 // What a particle is, by where it is: in the fluid domain, or in the zone outside an inlet or an
@@ -212,6 +217,7 @@ class Solver {
   // new ones in the inlet zones.
   void setup_open_boundaries(bool fresh_run);
   void classify_zones();
+  void reorder_by_cell();
   int open_side_of(const Vec<D>& x) const;  // index in open_sides_ of the zone holding x, or -1
   void set_zone_velocities(bool inlets, bool outlets);
   void update_open_boundaries(double dt);
