@@ -1,4 +1,7 @@
 # cases/: the scenes' schema, set-up and the C++ a case file cannot say (comparisons with references).
-add_library(sph_cases STATIC schema.cpp scene.cpp analytic.cpp analysis.cpp)
-target_link_libraries(sph_cases PUBLIC sph_sim sph_io sph_core PRIVATE fmt::fmt sph_warnings)
+add_library(sph_cases STATIC schema.cpp scene.cpp expression.cpp analytic.cpp analysis.cpp
+                      rayleigh_taylor.cpp channel_inflow.cpp)
+# muParser evaluates the expressions of case files (expression.cpp only; its headers stay private).
+target_link_libraries(sph_cases PUBLIC sph_sim sph_io sph_core PRIVATE fmt::fmt PkgConfig::MUPARSER
+                                                                       sph_warnings)
 target_compile_definitions(sph_cases PRIVATE SPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,5 +1,7 @@
 #include "analysis.hpp"
 
+#include "analysis_scenes.hpp"
+
 #include "analytic.hpp"
 #include "io/output.hpp"
 
@@ -24,12 +26,7 @@ using render::Series;
 
 ChartSpec chart(std::string title, std::string x_label, std::string y_label,
                 std::vector<Series> series) {
-  ChartSpec c;
-  c.title = std::move(title);
-  c.x_label = std::move(x_label);
-  c.y_label = std::move(y_label);
-  c.series = std::move(series);
-  return c;
+  return make_chart(std::move(title), std::move(x_label), std::move(y_label), std::move(series));
 }
 
 bool near_time(double t, double target, double dt_scale) {
@@ -160,15 +157,20 @@ class Damping1D final : public Analysis<1> {
  public:
   Damping1D(const io::Config& cfg, const Scene<1>& sc) {
     track_ = cfg.get_int("analysis.track_id");
-    const auto& hole = cfg.get_array("particles.hole");
     if (track_ < 0) {
-      // The particle nearest the hole's right edge feels the perturbation first.
-      double best = std::numeric_limits<double>::infinity();
-      for (std::size_t a = 0; a < sc.particles.size(); ++a) {
-        const double d = std::abs(sc.particles.r[a][0] - hole[1]);
-        if (d < best) {
-          best = d;
-          track_ = sc.particles.id[a];
+      // The particle right of the widest gap (the emptied cell) feels the perturbation first;
+      // the line is periodic, so the gap from the last particle round to the first counts too.
+      std::vector<std::pair<double, std::int64_t>> xs;
+      for (std::size_t a = 0; a < sc.particles.size(); ++a)
+        xs.emplace_back(sc.particles.r[a][0], sc.particles.id[a]);
+      std::sort(xs.begin(), xs.end());
+      const double len = sc.params.domain.extent()[0];
+      double widest = -1;
+      for (std::size_t i = 0; i < xs.size(); ++i) {
+        const double gap = i ? xs[i].first - xs[i - 1].first : xs[0].first + len - xs.back().first;
+        if (gap > widest) {
+          widest = gap;
+          track_ = xs[i].second;
         }
       }
     }
@@ -182,8 +184,11 @@ class Damping1D final : public Analysis<1> {
   }
 
   void on_step(Solver<1>& s) override {
-    rows_.push_back({s.time(), s.diagnostics().density_rms, s.particles().u[index_][0],
-                     s.particles().r[index_][0]});
+    const auto& ps = s.particles();
+    if (index_ >= ps.size() || ps.id[index_] != track_)  // the solver may renumber particles
+      index_ =
+          static_cast<std::size_t>(std::find(ps.id.begin(), ps.id.end(), track_) - ps.id.begin());
+    rows_.push_back({s.time(), s.diagnostics().density_rms, ps.u[index_][0], ps.r[index_][0]});
   }
   void on_output(Solver<1>& s) override {
     if (rows_.empty()) on_step(s);  // the initial state
@@ -446,6 +451,8 @@ std::unique_ptr<Analysis<D>> make_analysis(const io::Config& cfg, const Scene<D>
       return std::make_unique<ChannelAnalysis>(name == "couette", scene);
     }
     if (name == "cavity") return std::make_unique<CavityAnalysis>(cfg, scene);
+    if (name == "rayleigh-taylor") return make_rayleigh_taylor_analysis(cfg, scene);
+    if (name == "channel-inflow") return make_channel_inflow_analysis(cfg, scene);
   } else {
     needs_dimension<D>(cfg, 2);
   }

@@ -68,6 +68,23 @@ KeySpec array(std::string path, std::optional<std::vector<double>> def, std::str
   return k;
 }
 
+// An optional array of expressions, one per component (the count is checked against the case
+// dimension when the scene is built).
+KeySpec expressions(std::string path, std::string unit, std::string desc) {
+  KeySpec k;
+  k.path = std::move(path);
+  k.type = ValueType::StringArray;
+  k.unit = std::move(unit);
+  k.description = std::move(desc);
+  k.optional = true;
+  return k;
+}
+
+KeySpec in_optional_table(KeySpec k) {
+  k.optional_table = true;
+  return k;
+}
+
 io::Schema make_schema() {
   io::Schema s;
   s.add(text("case.name", std::nullopt, "Scene name; the default output folder is output/<name>/."))
@@ -77,8 +94,20 @@ io::Schema make_schema() {
           text("case.analysis", "none",
                "Scene-specific comparison written at the end of the run: none; couette and "
                "poiseuille (profiles against the analytic series); damping-1d (density rms and one "
-               "particle's velocity record); cavity (centre-line profiles against Ghia et al.).",
-               {"none", "couette", "poiseuille", "damping-1d", "cavity"}));
+               "particle's velocity record); cavity (centre-line profiles against Ghia et al.); "
+               "rayleigh-taylor (interface amplitude, bubble and spike, mixing fraction, mass of "
+               "each fluid); channel-inflow (mass flux in and out, developed profile against "
+               "Poiseuille).",
+               {"none", "couette", "poiseuille", "damping-1d", "cavity", "rayleigh-taylor",
+                "channel-inflow"}));
+
+  {
+    KeySpec c = num("constants.*", std::nullopt, "",
+                    "A named number for the expressions of the case, e.g. A = 0.05 (a name: a "
+                    "letter or '_', then letters, digits or '_'; not x, y, z, t, pi, e or a "
+                    "function name).");
+    s.add(c);
+  }
 
   s.add(array("domain.lo", std::nullopt, "m",
               "Lower corner of the rectangular domain (one value per dimension)."))
@@ -89,12 +118,25 @@ io::Schema make_schema() {
     const std::string base = std::string("boundary.") + side;
     s.add(text(base + ".kind", "no-slip",
                "Boundary kind of this side: no-slip wall, free-slip wall, periodic (the opposite "
-               "side must be periodic too), inlet or outlet (open sides, not yet implemented). "
-               "Sides beyond the case dimension are ignored.",
+               "side must be periodic too), inlet (particles enter through a zone outside the "
+               "side with the velocity of .profile; needs an outlet somewhere) or outlet "
+               "(particles leave through a zone outside the side and are removed). Sides beyond "
+               "the case dimension are ignored.",
                {"no-slip", "free-slip", "periodic", "inlet", "outlet"}))
         .add(array(base + ".velocity", std::vector<double>{0.0, 0.0, 0.0}, "m/s",
                    "Wall velocity U_w (mirror particles get 2 U_w - U); components beyond the case "
-                   "dimension must be zero."));
+                   "dimension must be zero; walls only (zero on an inlet or outlet)."))
+        .add(expressions(base + ".profile", "m/s",
+                         "Inlet only, and required there: the inflow velocity, one expression in "
+                         "x, y, z and t per component (D of them)."))
+        .add(num(base + ".zone_width", 0.0, "m",
+                 "Inlet and outlet: thickness of the zone outside the side where particles enter "
+                 "or leave; 0: 2h (the kernel support).",
+                 0.0))
+        .add(integer(base + ".phase", 0,
+                     "Inlet only: the fluid of the particles that enter (0: [fluid], 1: "
+                     "[fluid2], ...; it must exist).",
+                     0, 3));
   }
 
   s.add(num("particles.spacing", 0.0, "m",
@@ -117,17 +159,54 @@ io::Schema make_schema() {
                "2-D need about 1.2-1.5; the cavity scenes use 1.6, about 32 neighbours, measured "
                "more accurate against Ghia).",
                0.5, false, 4.0))
-      .add(array("particles.hole", std::vector<double>{0.0, 0.0}, "m",
-                 "An interval [a, b] along x left without particles (the paper's emptied cell); "
-                 "a = b: none.",
-                 2));
+      .add(text("particles.region", "",
+                "Where the layout's particles are created: an expression in x, y, z, true (> 0) "
+                "inside, e.g. \"x < 0.5 || x >= 0.508\"; empty: the whole domain. The layout "
+                "(and its random numbers) is that of the whole domain; the masses too "
+                "(rho dx^D, random: rho volume / count).",
+                {}));
 
-  s.add(num("fluid.density", 1.0, "kg/m^3", "Reference density rho0.", 0.0, true))
-      .add(num("fluid.viscosity", std::nullopt, "m^2/s", "Kinematic viscosity nu (0: inviscid).",
-               0.0));
+  s.add(num("fluid.density", 1.0, "kg/m^3", "Reference density rho0 (phase 0).", 0.0, true))
+      .add(num("fluid.viscosity", std::nullopt, "m^2/s",
+               "Kinematic viscosity nu (phase 0; 0: inviscid).", 0.0));
+  // More fluids: phases 1..3. A particle of the initial layout belongs to the highest-numbered
+  // fluid whose region (and box) holds it, else to [fluid].
+  for (int f = 2; f <= 4; ++f) {
+    const std::string base = "fluid" + std::to_string(f);
+    const std::string phase = std::to_string(f - 1);
+    s.add(in_optional_table(
+              num(base + ".density", std::nullopt, "kg/m^3",
+                  "Reference density of fluid " + std::to_string(f) + " (phase " + phase +
+                      "); densities that differ need scheme.density = \"number-density\".",
+                  0.0, true)))
+        .add(in_optional_table(num(
+            base + ".viscosity", std::nullopt, "m^2/s",
+            "Kinematic viscosity of fluid " + std::to_string(f) + " (phase " + phase + ").", 0.0)))
+        .add(in_optional_table(text(
+            base + ".region", "",
+            "Where the initial particles are of this fluid: an expression in x, y, z, true (> 0) "
+            "inside, e.g. \"y > 0.5 + 0.05*cos(2*pi*x)\"; empty: no condition. A particle takes "
+            "the highest-numbered fluid that holds it; a fluid must get at least one.")))
+        .add(in_optional_table([&] {
+          KeySpec k = array(base + ".box", std::nullopt, "m",
+                            "A box [lo..., hi...] (2 D numbers) where the initial particles are "
+                            "of this fluid (bounds included); with a region, both must hold.");
+          k.optional = true;
+          return k;
+        }()));
+  }
+
+  s.add(expressions("initial.velocity", "m/s",
+                    "Initial velocity, one expression in x, y, z per component (D of them); not "
+                    "set: at rest."));
 
   s.add(array("physics.body_force", std::vector<double>{0.0, 0.0, 0.0}, "m/s^2",
-              "Body force per unit mass g (gravity or a driving pressure gradient)."))
+              "Body force per unit mass g (gravity or a driving pressure gradient), constant."))
+      .add(expressions("physics.body_force_field", "m/s^2",
+                       "Body force per unit mass as a field: one expression in x, y, z and t per "
+                       "component (D of them), instead of physics.body_force (which must then be "
+                       "zero). Its largest magnitude over the initial particles at t = 0 stands "
+                       "for |g| in the time-step limit and the default velocity scale."))
       .add(num("physics.velocity_scale", 0.0, "m/s",
                "Expected maximum speed (lid speed, centre-line velocity); used by the CFL limit "
                "before the flow has developed, by the default sound speed and by the blow-up "
@@ -213,8 +292,8 @@ io::Schema make_schema() {
             0.0));
 
   s.add(integer("analysis.track_id", -1,
-                "damping-1d: id of the particle whose velocity is recorded; -1: the particle "
-                "nearest the hole.",
+                "damping-1d: id of the particle whose velocity is recorded; -1: the first "
+                "particle after the widest gap between neighbours (the emptied cell).",
                 -1))
       .add(
           flag("analysis.charts", true, "Write the analysis' charts (PNG) at the end of the run."));
@@ -230,7 +309,18 @@ std::string case_format_markdown() {
          "differ).\nEvery key, its type, unit, default and allowed range. A key without a default "
          "is "
          "required.\nAny key can be overridden on the command line: "
-         "`sph run CASE.toml --set section.key=value`.\n\n" +
+         "`sph run CASE.toml --set section.key=value`.\n\n"
+         "## Expressions\n\n"
+         "Regions, the initial velocity, a body-force field and inlet profiles are expressions "
+         "(muParser syntax): numbers, the coordinates `x`, `y`, `z` (as many as the case has "
+         "dimensions), the time `t` where a key says so, the constants `pi`, `e` and those of "
+         "`[constants]`; `+ - * / ^`, comparisons `< <= > >= == !=`, `&&`, `||`, `c ? a : b`; "
+         "functions `sin cos tan asin acos atan atan2 sinh cosh tanh asinh acosh atanh exp ln "
+         "log log2 log10 sqrt abs sign rint min max sum avg`. A region holds where its value is "
+         "> 0 (a comparison is 1 or 0). An array of expressions is written as strings, one per "
+         "component: `velocity = [\"-sin(pi*x)*cos(pi*y)\", \"0\"]`. Errors name the key, "
+         "the component (`initial.velocity[2]`, counting from 1) and the position in the "
+         "expression (counting from 0).\n\n" +
          case_schema().markdown();
 }
 

@@ -29,6 +29,8 @@ std::string type_name(ValueType t) {
       return "string";
     case ValueType::FloatArray:
       return "float array";
+    case ValueType::StringArray:
+      return "string array";
   }
   return "?";
 }
@@ -47,6 +49,9 @@ std::string expected_phrase(const KeySpec& s) {
     case ValueType::FloatArray:
       return s.array_length > 0 ? fmt::format("an array of {} numbers", s.array_length)
                                 : std::string("an array of numbers");
+    case ValueType::StringArray:
+      return s.array_length > 0 ? fmt::format("an array of {} strings", s.array_length)
+                                : std::string("an array of strings");
   }
   return "?";
 }
@@ -111,6 +116,13 @@ std::string value_to_toml(const Value& v) {
           return toml_double(x);
         } else if constexpr (std::is_same_v<T, std::string>) {
           return toml_string(x);
+        } else if constexpr (std::is_same_v<T, std::vector<std::string>>) {
+          std::string s = "[";
+          for (std::size_t i = 0; i < x.size(); ++i) {
+            if (i) s += ", ";
+            s += toml_string(x[i]);
+          }
+          return s + "]";
         } else {
           std::string s = "[";
           for (std::size_t i = 0; i < x.size(); ++i) {
@@ -172,6 +184,25 @@ std::string section_of(const std::string& path) {
   const auto dot = path.find('.');
   return dot == std::string::npos ? std::string() : path.substr(0, dot);
 }
+
+// A free-form table's spec: "constants.*".
+bool is_wildcard(const KeySpec& s) { return leaf_of(s.path) == "*"; }
+
+// A name of a free-form table: a letter or '_', then letters, digits or '_'.
+bool is_identifier(const std::string& s) {
+  if (s.empty() || std::isdigit(static_cast<unsigned char>(s[0]))) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+  });
+}
+
+// How a key's path reads in documentation: "constants.<name>" for a free-form table.
+std::string display_path(const KeySpec& s) {
+  return is_wildcard(s) ? parent_of(s.path) + ".<name>" : s.path;
+}
+
+// The key has a value without being given: a default, unless optional (or a free-form name).
+bool has_no_value_by_default(const KeySpec& s) { return s.optional || is_wildcard(s); }
 
 // Allowed distance for a suggestion: small typos only, a little more for long names.
 std::size_t max_typo(const std::string& s) { return s.size() <= 4 ? 1 : (s.size() < 12 ? 2 : 3); }
@@ -274,6 +305,14 @@ std::string check_value(const KeySpec& s, const Value& v) {
       }
       break;
     }
+    case ValueType::StringArray: {
+      const auto& x = std::get<std::vector<std::string>>(v);
+      if (x.empty()) return fmt::format("expected {}, got an empty array", expected_phrase(s));
+      if (s.array_length > 0 && static_cast<int>(x.size()) != s.array_length) {
+        return fmt::format("expected an array of {} strings, got {}", s.array_length, x.size());
+      }
+      break;
+    }
     case ValueType::Bool:
       break;
   }
@@ -352,6 +391,28 @@ std::string convert(const KeySpec& s, const toml::node& n, Value& out) {
       out = std::move(xs);
       break;
     }
+    case ValueType::StringArray: {
+      if (!n.is_array()) {
+        std::string msg = wrong();
+        if (n.is_string()) msg += " (write an array: [\"...\", ...])";
+        return msg;
+      }
+      const auto& arr = *n.as_array();
+      std::vector<std::string> xs;
+      xs.reserve(arr.size());
+      for (std::size_t i = 0; i < arr.size(); ++i) {
+        const toml::node& e = arr[i];
+        if (!e.is_string()) {
+          std::string msg =
+              fmt::format("element {}: expected a string, got {}", i + 1, describe(e));
+          if (e.is_number()) msg += " (write a number as a string too, e.g. \"0\")";
+          return msg;
+        }
+        xs.push_back(*e.value<std::string>());
+      }
+      out = std::move(xs);
+      break;
+    }
   }
   return check_value(s, out);
 }
@@ -394,9 +455,12 @@ Schema& Schema::add(KeySpec spec) {
       fail("invalid path");
     }
     while (std::getline(in, seg, '.')) {
+      if (seg == "*" && in.eof() && spec.path.size() > 2) continue;  // a free-form table
       if (!valid_segment(seg)) fail("invalid path (use letters, digits, '_' and '-')");
     }
   }
+  if (is_wildcard(spec) && spec.default_value) fail("a free-form table's keys have no default");
+  if (spec.optional && spec.default_value) fail("an optional key has no default");
   if (find(spec.path)) fail("registered twice");
   for (const auto& k : keys_) {
     if (k.path.starts_with(spec.path + ".") || spec.path.starts_with(k.path + ".")) {
@@ -422,6 +486,12 @@ Schema& Schema::add(KeySpec spec) {
 const KeySpec* Schema::find(const std::string& path) const {
   for (const auto& k : keys_) {
     if (k.path == path) return &k;
+  }
+  // A name of a free-form table.
+  const std::string table = parent_of(path);
+  if (table.empty() || !is_identifier(leaf_of(path))) return nullptr;
+  for (const auto& k : keys_) {
+    if (is_wildcard(k) && parent_of(k.path) == table) return &k;
   }
   return nullptr;
 }
@@ -457,7 +527,11 @@ std::string md_code(const std::string& s) {
 }
 
 std::string md_default(const KeySpec& s) {
-  if (!s.default_value) return "**required**";
+  if (has_no_value_by_default(s)) return "not set";
+  if (!s.default_value) {
+    return s.optional_table ? fmt::format("**required** in `[{}]`", parent_of(s.path))
+                            : std::string("**required**");
+  }
   return md_code(value_to_toml(*s.default_value));
 }
 
@@ -472,6 +546,10 @@ std::string md_allowed(const KeySpec& s) {
     parts.push_back(s.array_length > 0 ? fmt::format("{} numbers", s.array_length)
                                        : std::string("1 or more numbers"));
   }
+  if (s.type == ValueType::StringArray) {
+    parts.push_back(s.array_length > 0 ? fmt::format("{} strings", s.array_length)
+                                       : std::string("1 or more strings"));
+  }
   const std::string r = range_text(s);
   if (!r.empty() &&
       (s.type == ValueType::Int || s.type == ValueType::Float || s.type == ValueType::FloatArray)) {
@@ -482,8 +560,8 @@ std::string md_allowed(const KeySpec& s) {
 }
 
 std::string md_type(const KeySpec& s) {
-  if (s.type == ValueType::FloatArray && s.array_length > 0) {
-    return fmt::format("float array [{}]", s.array_length);
+  if ((s.type == ValueType::FloatArray || s.type == ValueType::StringArray) && s.array_length > 0) {
+    return fmt::format("{} [{}]", type_name(s.type), s.array_length);
   }
   return type_name(s.type);
 }
@@ -503,11 +581,19 @@ std::string Schema::markdown() const {
   for (const auto& sec : sections) {
     if (!out.empty()) out += "\n";
     out += sec.empty() ? std::string("## Top-level keys\n\n") : fmt::format("## `[{}]`\n\n", sec);
+    const bool optional_section = std::all_of(keys_.begin(), keys_.end(), [&](const KeySpec& k) {
+      return section_of(k.path) != sec || k.optional_table;
+    });
+    if (optional_section) {
+      out += fmt::format(
+          "Optional: the table is used when any of its keys is given; its keys without a default "
+          "are then required.\n\n");
+    }
     out += "| Key | Type | Unit | Default | Allowed | Description |\n";
     out += "|-----|------|------|---------|---------|-------------|\n";
     for (const auto& k : keys_) {
       if (section_of(k.path) != sec) continue;
-      out += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", k.path, md_type(k),
+      out += fmt::format("| {} | {} | {} | {} | {} | {} |\n", md_code(display_path(k)), md_type(k),
                          k.unit.empty() ? std::string("–") : md_escape(k.unit), md_default(k),
                          md_allowed(k), md_escape(k.description));
     }
@@ -538,6 +624,12 @@ class Loader {
         throw CaseError(fmt::format("{}: key '{}' is a table of keys (such as '{}'), got {}", where,
                                     path, below.front(), describe(n)));
       }
+      if (schema_.find(parent_of(path) + ".*")) {
+        throw CaseError(fmt::format(
+            "{}: key '{}': a name in [{}] must start with a letter or '_' and hold only letters, "
+            "digits and '_'",
+            where, path, parent_of(path)));
+      }
       throw CaseError(fmt::format("{}: unknown key '{}'{}", where, path, suggestion(path)));
     }
     Value v;
@@ -549,7 +641,9 @@ class Loader {
 
   std::string suggestion(const std::string& path) const {
     std::vector<std::string> all;
-    for (const auto& k : schema_.keys()) all.push_back(k.path);
+    for (const auto& k : schema_.keys()) {
+      if (!is_wildcard(k)) all.push_back(k.path);
+    }
     std::string best = closest(path, all);
     if (best.empty()) {
       // The same (or nearly the same) key name under another section: "time.viscosity".
@@ -557,6 +651,7 @@ class Loader {
       std::size_t best_d = std::numeric_limits<std::size_t>::max();
       const std::size_t limit = leaf.size() <= 4 ? 0 : 1;
       for (const auto& k : schema_.keys()) {
+        if (is_wildcard(k)) continue;
         const std::string other = leaf_of(k.path);
         if (std::max(leaf.size(), other.size()) - std::min(leaf.size(), other.size()) > limit) {
           continue;
@@ -586,7 +681,7 @@ class Loader {
       std::vector<std::string> names;
       for (const auto& k : schema_.keys()) {
         if (!k.path.starts_with(table + ".")) continue;
-        std::string rest = k.path.substr(table.size() + 1);
+        std::string rest = display_path(k).substr(table.size() + 1);
         rest = rest.substr(0, rest.find('.'));
         if (std::find(names.begin(), names.end(), rest) == names.end()) names.push_back(rest);
       }
@@ -764,12 +859,24 @@ Config Config::parse(const std::string& text, const std::string& origin, const S
   }
 
   for (const auto& k : cfg.schema_.keys()) {
-    if (cfg.values_.count(k.path)) continue;
+    if (is_wildcard(k) || cfg.values_.count(k.path)) continue;
+    if (has_no_value_by_default(k) || (k.optional_table && !cfg.has_table(parent_of(k.path)))) {
+      cfg.given_[k.path] = false;  // no value
+      continue;
+    }
     if (!k.default_value) {
+      if (k.optional_table) {
+        std::string msg = fmt::format("{}: missing required key '{}' (the table [{}] is given)",
+                                      origin, k.path, parent_of(k.path));
+        if (!k.description.empty()) msg += fmt::format(": {}", one_line(k.description));
+        throw CaseError(msg);
+      }
       if (doc.empty() && overrides.empty()) {
         std::vector<std::string> required;
         for (const auto& r : cfg.schema_.keys()) {
-          if (!r.default_value) required.push_back(r.path);
+          if (!r.default_value && !has_no_value_by_default(r) && !r.optional_table) {
+            required.push_back(r.path);
+          }
         }
         throw CaseError(fmt::format(
             "{}: the case file holds no keys (empty?); missing required key '{}' (required: {})",
@@ -826,12 +933,30 @@ const std::vector<double>& Config::get_array(const std::string& path) const {
   return get_as<std::vector<double>>(values_, path, "a float array");
 }
 
+const std::vector<std::string>& Config::get_strings(const std::string& path) const {
+  return get_as<std::vector<std::string>>(values_, path, "a string array");
+}
+
 bool Config::is_set(const std::string& path) const {
   const auto it = given_.find(path);
   if (it == given_.end()) {
+    if (schema_.find(path)) return false;  // a free-form table's name not given
     throw std::logic_error(fmt::format("Config: no key '{}' in the schema", path));
   }
   return it->second;
+}
+
+bool Config::has_table(const std::string& table) const {
+  return std::any_of(given_.begin(), given_.end(),
+                     [&](const auto& g) { return g.second && parent_of(g.first) == table; });
+}
+
+std::vector<std::string> Config::keys_of(const std::string& table) const {
+  std::vector<std::string> out;
+  for (const auto& [path, v] : values_) {
+    if (parent_of(path) == table) out.push_back(path);
+  }
+  return out;
 }
 
 std::string Config::to_toml() const {
@@ -850,15 +975,29 @@ std::string Config::to_toml() const {
       "# Keys marked (default) were not given in the case file or on the command line.\n",
       one_line(origin_));
   for (const auto& t : tables) {
-    std::vector<const KeySpec*> ks;
+    // One line per key: (spec, path); a free-form table has one per name given.
+    std::vector<std::pair<const KeySpec*, std::string>> ks;
     std::size_t width = 0;
+    bool optional_table = true;
     for (const auto& k : schema_.keys()) {
       if (parent_of(k.path) != t) continue;
-      ks.push_back(&k);
+      optional_table = optional_table && k.optional_table;
+      if (!is_wildcard(k)) {
+        ks.emplace_back(&k, k.path);
+        continue;
+      }
+      for (const auto& path : keys_of(t)) {
+        if (schema_.find(path) == &k) ks.emplace_back(&k, path);
+      }
     }
+    // An absent optional table, or a free-form one without names, is left out.
+    if (ks.empty() || (optional_table && !has_table(t))) continue;
     std::vector<std::string> lines;
-    for (const KeySpec* k : ks) {
-      lines.push_back(leaf_of(k->path) + " = " + value_to_toml(values_.at(k->path)));
+    for (const auto& [k, path] : ks) {
+      const auto v = values_.find(path);
+      // An optional key not given: a comment, so that the file still shows every key.
+      lines.push_back(v == values_.end() ? "# " + leaf_of(path) + " (not set)"
+                                         : leaf_of(path) + " = " + value_to_toml(v->second));
       // Align the comments, but a long value (an array, a description string) does not push
       // every other comment far to the right.
       if (lines.back().size() <= 40) width = std::max(width, lines.back().size());
@@ -866,12 +1005,14 @@ std::string Config::to_toml() const {
     out += "\n";
     if (!t.empty()) out += "[" + t + "]\n";
     for (std::size_t i = 0; i < ks.size(); ++i) {
-      const KeySpec& k = *ks[i];
+      const KeySpec& k = *ks[i].first;
       // "# [m^2/s] (default) Kinematic viscosity": the short facts first.
       std::vector<std::string> parts;
       if (!k.unit.empty()) parts.push_back(fmt::format("[{}]", k.unit));
-      const auto g = given_.find(k.path);
-      if (g != given_.end() && !g->second) parts.push_back("(default)");
+      const auto g = given_.find(ks[i].second);
+      if (g != given_.end() && !g->second && values_.count(ks[i].second)) {
+        parts.push_back("(default)");
+      }
       if (!k.description.empty()) parts.push_back(one_line(k.description));
       out += lines[i];
       if (!parts.empty()) {

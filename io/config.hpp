@@ -23,13 +23,19 @@ class CaseError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-enum class ValueType { Bool, Int, Float, String, FloatArray };
+// The enumerators are in the order of Value's alternatives.
+enum class ValueType { Bool, Int, Float, String, FloatArray, StringArray };
 
-using Value = std::variant<bool, std::int64_t, double, std::string, std::vector<double>>;
+using Value = std::variant<bool, std::int64_t, double, std::string, std::vector<double>,
+                           std::vector<std::string>>;
 
 // Every member has a default initializer, so designated initializers may leave any out without
 // tripping -Wmissing-field-initializers: {.path = "fluid.viscosity", .min = 0.0, ...}. Members must
 // be given in declaration order.
+//
+// A path whose last segment is "*" ("constants.*") is a free-form table: it accepts any key name
+// of the table that is an identifier (a letter or '_', then letters, digits or '_'), each of the
+// spec's type; such keys have no default and are present only when given.
 struct KeySpec {
   std::string path{};  // dotted path, e.g. "fluid.viscosity", "boundary.y_hi.kind"
   ValueType type = ValueType::Float;
@@ -39,9 +45,15 @@ struct KeySpec {
   bool min_exclusive = false;  // true: value must be > min (not >=)
   bool max_exclusive = false;
   std::vector<std::string> choices{};  // String: the allowed values (empty: any string)
-  int array_length = -1;               // FloatArray: required length (-1: any length >= 1)
-  std::string unit{};                  // e.g. "m^2/s", "" for dimensionless
+  int array_length = -1;  // FloatArray, StringArray: required length (-1: any length >= 1)
+  std::string unit{};     // e.g. "m^2/s", "" for dimensionless
   std::string description{};
+  // No default and not required: the key has a value only when given (Config::has).
+  bool optional = false;
+  // The key's table (its parent path) is optional: it is present when any of its keys is given,
+  // and then its keys without a default are required; an absent table's keys have no value and
+  // the resolved case leaves the table out (Config::has_table).
+  bool optional_table = false;
 };
 
 class Schema {
@@ -78,8 +90,17 @@ class Config {
   double get_float(const std::string& path) const;  // an Int value is returned as double
   const std::string& get_string(const std::string& path) const;
   const std::vector<double>& get_array(const std::string& path) const;
+  const std::vector<std::string>& get_strings(const std::string& path) const;
   // Was the key given in the file or an override (rather than filled from its default)?
   bool is_set(const std::string& path) const;
+  // Does the key have a value (always, but for an optional key not given, a key of an absent
+  // optional table or a name not given in a free-form table)?
+  bool has(const std::string& path) const { return values_.count(path) != 0; }
+  // Was any key of `table` (e.g. "fluid2") given?
+  bool has_table(const std::string& table) const;
+  // The paths of the keys of `table` that have a value, in alphabetical order (for a free-form
+  // table: the names given).
+  std::vector<std::string> keys_of(const std::string& table) const;
 
   // The fully resolved case as TOML text (every key, defaults filled in), parseable by load().
   std::string to_toml() const;

@@ -94,6 +94,14 @@ bool same_values(const sph::io::Config& a, const sph::io::Config& b, const sph::
   using sph::io::ValueType;
   for (const auto& k : schema.keys()) {
     bool same = true;
+    if (!a.has(k.path) || !b.has(k.path)) {  // optional keys not given
+      same = a.has(k.path) == b.has(k.path);
+      if (!same) {
+        which = k.path;
+        return false;
+      }
+      continue;
+    }
     switch (k.type) {
       case ValueType::Bool:
         same = a.get_bool(k.path) == b.get_bool(k.path);
@@ -109,6 +117,9 @@ bool same_values(const sph::io::Config& a, const sph::io::Config& b, const sph::
         break;
       case ValueType::FloatArray:
         same = a.get_array(k.path) == b.get_array(k.path);
+        break;
+      case ValueType::StringArray:
+        same = a.get_strings(k.path) == b.get_strings(k.path);
         break;
     }
     if (!same) {

@@ -358,6 +358,9 @@ TEST(ConfigTest, ToTomlRoundTripsBitExactly) {
             EXPECT_EQ(bits(a.get_array(k.path)[i]), bits(b.get_array(k.path)[i])) << k.path;
           }
           break;
+        case ValueType::StringArray:
+          EXPECT_EQ(a.get_strings(k.path), b.get_strings(k.path));
+          break;
       }
     }
     // Resolving a resolved case changes nothing but the header and the (default) marks.
@@ -418,6 +421,166 @@ TEST(SchemaTest, MarkdownHasOneTablePerSection) {
   std::size_t sections = 0;
   for (auto p = md.find("## "); p != std::string::npos; p = md.find("\n## ", p + 1)) ++sections;
   EXPECT_EQ(sections, 7u);  // case fluid scheme time domain boundary output
+}
+
+// String arrays, optional keys, optional tables and free-form tables.
+Schema extended_schema() {
+  Schema s;
+  s.add({.path = "case.name", .type = ValueType::String, .description = "Name"});
+  s.add({.path = "initial.velocity",
+         .type = ValueType::StringArray,
+         .unit = "m/s",
+         .description = "Initial velocity expressions",
+         .optional = true});
+  s.add({.path = "boundary.x_lo.profile",
+         .type = ValueType::StringArray,
+         .default_value = Value{std::vector<std::string>{"0", "0"}},
+         .array_length = 2,
+         .description = "Profile"});
+  s.add({.path = "fluid2.density",
+         .type = ValueType::Float,
+         .min = 0.0,
+         .min_exclusive = true,
+         .description = "Density of fluid 2",
+         .optional_table = true});
+  s.add({.path = "fluid2.region",
+         .type = ValueType::String,
+         .default_value = Value{std::string()},
+         .description = "Region of fluid 2",
+         .optional_table = true});
+  s.add({.path = "fluid2.box",
+         .type = ValueType::FloatArray,
+         .description = "Box of fluid 2",
+         .optional = true,
+         .optional_table = true});
+  s.add({.path = "constants.*", .type = ValueType::Float, .description = "A named number"});
+  return s;
+}
+
+Config parse_extended(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  return Config::parse("[case]\nname = \"x\"\n" + text, "case.toml", extended_schema(), overrides);
+}
+
+std::string extended_error(const std::string& text,
+                           const std::vector<std::string>& overrides = {}) {
+  try {
+    parse_extended(text, overrides);
+  } catch (const CaseError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+TEST(ConfigStringArray, ReadsChecksAndRoundTrips) {
+  const Config c =
+      parse_extended("[initial]\nvelocity = [\"-sin(pi*x)\", \"say \\\"hi\\\" \\\\ 2\", \"\"]\n");
+  ASSERT_TRUE(c.has("initial.velocity"));
+  EXPECT_TRUE(c.is_set("initial.velocity"));
+  const std::vector<std::string> want{"-sin(pi*x)", "say \"hi\" \\ 2", ""};
+  EXPECT_EQ(c.get_strings("initial.velocity"), want);
+  EXPECT_EQ(c.get_strings("boundary.x_lo.profile"), (std::vector<std::string>{"0", "0"}));
+  const std::string t = c.to_toml();
+  EXPECT_HAS(t, "velocity = [\"-sin(pi*x)\", \"say \\\"hi\\\" \\\\ 2\", \"\"]");
+  EXPECT_HAS(t, "profile = [\"0\", \"0\"]");
+  const Config back = Config::parse(t, "resolved.toml", extended_schema());
+  EXPECT_EQ(back.get_strings("initial.velocity"), want);
+  const auto body = [](const std::string& text) { return text.substr(text.find('\n')); };
+  EXPECT_EQ(body(Config::parse(back.to_toml(), "r.toml", extended_schema()).to_toml()),
+            body(back.to_toml()));
+
+  EXPECT_HAS(extended_error("[initial]\nvelocity = [\"0\", 1]\n"),
+             "case.toml: key 'initial.velocity': element 2: expected a string, got an integer (1) "
+             "(write a number as a string too, e.g. \"0\")");
+  EXPECT_HAS(extended_error("[initial]\nvelocity = \"0\"\n"),
+             "key 'initial.velocity': expected an array of strings, got a string (\"0\")");
+  EXPECT_HAS(extended_error("[initial]\nvelocity = []\n"), "got an empty array");
+  EXPECT_HAS(extended_error("[boundary.x_lo]\nprofile = [\"1\"]\n"),
+             "key 'boundary.x_lo.profile': expected an array of 2 strings, got 1");
+}
+
+TEST(ConfigStringArray, Overrides) {
+  const Config c = parse_extended(
+      "", {"initial.velocity=[\"0\",\"1\"]", "boundary.x_lo.profile = ['y*(1-y)', \"0\"]"});
+  EXPECT_EQ(c.get_strings("initial.velocity"), (std::vector<std::string>{"0", "1"}));
+  EXPECT_EQ(c.get_strings("boundary.x_lo.profile"), (std::vector<std::string>{"y*(1-y)", "0"}));
+  EXPECT_HAS(extended_error("", {"initial.velocity=0"}),
+             "--set 'initial.velocity=0': key 'initial.velocity': expected an array of strings");
+  EXPECT_HAS(extended_error("", {"initial.velocity=[sin(x)]"}), "not a valid TOML value");
+}
+
+TEST(ConfigOptional, OptionalKeysHaveNoValueUntilGiven) {
+  const Config c = parse_extended("");
+  EXPECT_FALSE(c.has("initial.velocity"));
+  EXPECT_FALSE(c.is_set("initial.velocity"));
+  EXPECT_THROW(c.get_strings("initial.velocity"), std::logic_error);
+  const std::string t = c.to_toml();
+  EXPECT_HAS(t, "# velocity (not set)");
+  EXPECT_FALSE(Config::parse(t, "r.toml", extended_schema()).has("initial.velocity"));
+}
+
+TEST(ConfigOptional, OptionalTables) {
+  const Config absent = parse_extended("");
+  EXPECT_FALSE(absent.has_table("fluid2"));
+  EXPECT_FALSE(absent.has("fluid2.density"));
+  EXPECT_FALSE(absent.has("fluid2.region"));  // not even its defaults
+  EXPECT_EQ(absent.to_toml().find("[fluid2]"), std::string::npos) << absent.to_toml();
+
+  EXPECT_EQ(extended_error("[fluid2]\nregion = \"y > 0\"\n"),
+            "case.toml: missing required key 'fluid2.density' (the table [fluid2] is given): "
+            "Density of fluid 2");
+  EXPECT_HAS(extended_error("", {"fluid2.region=y"}), "missing required key 'fluid2.density'");
+
+  const Config c = parse_extended("[fluid2]\ndensity = 2\n");
+  EXPECT_TRUE(c.has_table("fluid2"));
+  EXPECT_EQ(c.get_float("fluid2.density"), 2.0);
+  EXPECT_EQ(c.get_string("fluid2.region"), "");
+  EXPECT_FALSE(c.has("fluid2.box"));
+  const std::string t = c.to_toml();
+  EXPECT_HAS(t, "[fluid2]\ndensity = 2.0");
+  EXPECT_HAS(t, "# box (not set)");
+  const Config back = Config::parse(t, "r.toml", extended_schema());
+  EXPECT_EQ(back.get_float("fluid2.density"), 2.0);
+  EXPECT_FALSE(back.has("fluid2.box"));
+}
+
+TEST(ConfigFreeTable, NamesOfAFreeFormTable) {
+  const Config c = parse_extended("[constants]\nL = 1\nA_2 = 0.05\n", {"constants.k=3.5"});
+  EXPECT_EQ(c.keys_of("constants"),
+            (std::vector<std::string>{"constants.A_2", "constants.L", "constants.k"}));
+  EXPECT_EQ(c.get_float("constants.L"), 1.0);
+  EXPECT_EQ(c.get_float("constants.k"), 3.5);
+  EXPECT_TRUE(c.is_set("constants.A_2"));
+  EXPECT_FALSE(c.is_set("constants.other"));
+  EXPECT_FALSE(c.has("constants.other"));
+  const std::string t = c.to_toml();
+  EXPECT_HAS(t, "[constants]\nA_2 = 0.05");
+  EXPECT_HAS(t, "L = 1.0");
+  const Config back = Config::parse(t, "r.toml", extended_schema());
+  EXPECT_EQ(back.keys_of("constants"), c.keys_of("constants"));
+  EXPECT_EQ(back.get_float("constants.k"), 3.5);
+  EXPECT_EQ(parse_extended("").to_toml().find("[constants]"), std::string::npos);
+
+  EXPECT_HAS(extended_error("[constants]\nL = \"one\"\n"),
+             "key 'constants.L': expected a number, got a string");
+  EXPECT_HAS(extended_error("[constants]\n2L = 1\n"),
+             "key 'constants.2L': a name in [constants] must start with a letter or '_'");
+  EXPECT_HAS(extended_error("[constants.sub]\nL = 1\n"), "key 'constants.sub': expected a number");
+}
+
+TEST(ConfigFreeTable, SchemaAndMarkdown) {
+  Schema s;
+  EXPECT_THROW(s.add({.path = "c.*", .default_value = Value{1.0}}), std::logic_error);
+  EXPECT_THROW(s.add({.path = "*"}), std::logic_error);
+  EXPECT_THROW(s.add({.path = "c.*.d"}), std::logic_error);
+  EXPECT_THROW(s.add({.path = "o", .default_value = Value{1.0}, .optional = true}),
+               std::logic_error);
+  const std::string md = extended_schema().markdown();
+  EXPECT_HAS(md, "| `constants.<name>` | float | – | not set | any | A named number |");
+  EXPECT_HAS(md, "| `initial.velocity` | string array | m/s | not set | 1 or more strings |");
+  EXPECT_HAS(md,
+             "| `boundary.x_lo.profile` | string array [2] | – | `[\"0\", \"0\"]` | 2 strings |");
+  EXPECT_HAS(md, "## `[fluid2]`\n\nOptional: the table is used when any of its keys is given");
+  EXPECT_HAS(md, "| `fluid2.density` | float | – | **required** in `[fluid2]` | > 0 |");
 }
 
 }  // namespace

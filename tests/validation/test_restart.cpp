@@ -38,10 +38,26 @@ void check_exact_restart(const std::string& case_file, std::vector<std::string> 
   EXPECT_TRUE(same_bits(a.rho, b.rho)) << "densities";
   EXPECT_TRUE(same_bits(a.p, b.p)) << "pressures";
   EXPECT_TRUE(same_bits(a.id, b.id)) << "ids";
+  EXPECT_TRUE(same_bits(a.solver_state, b.solver_state)) << "inlet slots";
+  EXPECT_EQ(a.next_id, b.next_id);
+  EXPECT_EQ(a.rng_state, b.rng_state);
+  EXPECT_EQ(a.scalars, b.scalars);
 }
 
 TEST(Restart, WallBoundedIncompressibleSceneIsBitIdentical) {
   check_exact_restart("cavity-re100.toml",
+                      {"particles.spacing=0.05", "output.interval=0.05", "time.end=100"}, 25);
+}
+
+TEST(Restart, InflowSceneIsBitIdentical) {
+  // Particles are created (random positions, the generator's state in the checkpoint) and removed
+  // across the restart.
+  check_exact_restart("channel-inflow.toml", {"particles.spacing=0.05", "output.interval=0.05"},
+                      60);
+}
+
+TEST(Restart, TwoFluidSceneIsBitIdentical) {
+  check_exact_restart("rayleigh-taylor.toml",
                       {"particles.spacing=0.05", "output.interval=0.05", "time.end=100"}, 25);
 }
 

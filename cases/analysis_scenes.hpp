@@ -1,0 +1,29 @@
+// The analyses of the two-fluid and open-boundary scenes (paper sections 5.5 and 4.4), each in its
+// own file; make_analysis in analysis.cpp dispatches to them.
+#pragma once
+
+#include "analysis.hpp"
+
+namespace sph::cases {
+
+inline render::ChartSpec make_chart(std::string title, std::string x_label, std::string y_label,
+                                    std::vector<render::Series> series) {
+  render::ChartSpec c;
+  c.title = std::move(title);
+  c.x_label = std::move(x_label);
+  c.y_label = std::move(y_label);
+  c.series = std::move(series);
+  return c;
+}
+
+// Rayleigh-Taylor instability (section 5.5): interface amplitude, bubble and spike positions,
+// mixing fraction and the mass and volume of each fluid against time.
+std::unique_ptr<Analysis<2>> make_rayleigh_taylor_analysis(const io::Config& cfg,
+                                                           const Scene<2>& scene);
+
+// Channel with an inlet and an outlet (section 4.4): mass flux in against out, and the developed
+// profile far downstream against Poiseuille's.
+std::unique_ptr<Analysis<2>> make_channel_inflow_analysis(const io::Config& cfg,
+                                                          const Scene<2>& scene);
+
+}  // namespace sph::cases

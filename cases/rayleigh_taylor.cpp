@@ -1,0 +1,259 @@
+// Rayleigh-Taylor analysis (paper section 5.5, Fig. 8).
+//
+// Interface: along vertical lines one particle spacing apart, the heavy fluid's share
+// c = sum_b V_b W c_b / sum_b V_b W (c_b = 1 for heavy particles, V_b = m_b / rho_b) is sampled
+// every dx/4 from the bottom up; the interface height is where c first reaches 1/2 (linear
+// interpolation between samples, so it moves continuously with the particles). The bubble is the
+// highest interface (light fluid rising), the spike the lowest (heavy fluid falling), the
+// amplitude half their difference.
+// Mixing: the fraction of particles surrounded mostly by the other fluid, i.e. whose
+// kernel-weighted share of the other fluid, sum_b W_ab [phase_b != phase_a] / sum_b W_ab (self
+// included), exceeds one half. On a sharp interface, flat or curved on scales above h, it is below
+// one half for every particle; only the tips of fingers thinner than the kernel count. Fluids that
+// interpenetrate particle by particle (the paper's run) drive the fraction towards one half. Linear
+// theory for the growth of the amplitude, equal kinematic viscosities, no surface tension
+// (Chandrasekhar 1961, in the approximation of Duff, Harlow & Hirt 1962):
+//   sigma = sqrt(A k g + nu^2 k^4) - nu k^2,  A = (rho2 - rho1) / (rho2 + rho1),
+// with k the wavenumber of the initial perturbation, found as the lowest cosine mode on the
+// domain's width (its amplitude from the initial columns).
+#include "analysis_scenes.hpp"
+#include "io/output.hpp"
+#include "sim/cell_list.hpp"
+#include "sim/kernel.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace sph::cases {
+namespace {
+
+using render::ChartSpec;
+using render::Series;
+
+class RayleighTaylor final : public Analysis<2> {
+ public:
+  RayleighTaylor(const io::Config& cfg, const Scene<2>& sc) : sc_(sc) {
+    const auto& ph = sc.params.phases;
+    if (ph.size() != 2)
+      case_error(cfg, "case.analysis",
+                 "'rayleigh-taylor' needs exactly two fluids ([fluid] and [fluid2])");
+    if (!(sc.params.gravity[1] < 0) || sc.params.gravity[0] != 0)
+      case_error(cfg, "physics.body_force", "'rayleigh-taylor' needs gravity along -y only");
+    heavy_ = ph[1].rho0 > ph[0].rho0 ? 1 : 0;
+    const double r1 = ph[1 - heavy_].rho0, r2 = ph[heavy_].rho0;
+    atwood_ = (r2 - r1) / (r2 + r1);
+    g_ = -sc.params.gravity[1];
+    nu_ = std::max(ph[0].nu, ph[1].nu);
+    width_ = sc.params.domain.extent()[0];
+    columns_ = std::max(4, static_cast<int>(std::lround(width_ / sc.spacing)));
+    // The initial perturbation's wavenumber: the cosine mode on the width with the largest
+    // projection of the initial interface heights.
+    const auto h0 = heights(sc.particles);
+    double best = -1;
+    for (int m = 1; m <= columns_ / 2; ++m) {
+      double c = 0;
+      for (int j = 0; j < columns_; ++j)
+        c +=
+            h0[static_cast<std::size_t>(j)] * std::cos(m * std::numbers::pi * (j + 0.5) / columns_);
+      if (std::abs(c) > best) {
+        best = std::abs(c);
+        k_ = m * std::numbers::pi / width_;
+      }
+    }
+    const double nk2 = nu_ * k_ * k_;
+    sigma_ = std::sqrt(atwood_ * k_ * g_ + nk2 * nk2) - nk2;
+  }
+
+  void on_output(Solver<2>& s) override {
+    const auto& ps = s.particles();
+    const auto h = heights(ps);
+    const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
+    Row r;
+    r.t = s.time();
+    r.bubble = *hi;
+    r.spike = *lo;
+    r.amplitude = 0.5 * (*hi - *lo);
+    r.mixing = mixing_fraction(ps, s.params().h);
+    for (std::size_t a = 0; a < ps.size(); ++a) {
+      const int light = ps.phase[a] != heavy_ ? 0 : 1;
+      r.mass[light] += ps.m[a];
+      r.volume[light] += ps.m[a] / ps.rho[a];
+    }
+    if (!rows_.empty() && rows_.back().t == r.t) return;
+    rows_.push_back(r);
+  }
+
+  AnalysisResult finish(Solver<2>& s, const std::filesystem::path& out) override {
+    AnalysisResult res;
+    if (rows_.empty() || rows_.back().t != s.time()) on_output(s);
+    std::vector<std::vector<double>> csv;
+    Series amp{"SPH amplitude", {}, {}, Series::Style::Line};
+    Series theory{"linear theory", {}, {}, Series::Style::Line};
+    Series bubble{"bubble (light fluid's top)", {}, {}, Series::Style::Line};
+    Series spike{"spike (heavy fluid's bottom)", {}, {}, Series::Style::Line};
+    Series mix{"mixing fraction", {}, {}, Series::Style::Line};
+    const Row& r0 = rows_.front();
+    for (const auto& r : rows_) {
+      csv.push_back({r.t, r.amplitude, r.bubble, r.spike, r.mixing, r.mass[0], r.mass[1],
+                     r.volume[0], r.volume[1]});
+      amp.x.push_back(r.t);
+      amp.y.push_back(std::max(r.amplitude, 1e-6));
+      bubble.x.push_back(r.t);
+      bubble.y.push_back(r.bubble);
+      spike.x.push_back(r.t);
+      spike.y.push_back(r.spike);
+      mix.x.push_back(r.t);
+      mix.y.push_back(r.mixing);
+      const double lin = r0.amplitude * std::cosh(sigma_ * (r.t - r0.t));
+      if (lin < 0.5 * sc_.params.domain.extent()[1]) {
+        theory.x.push_back(r.t);
+        theory.y.push_back(std::max(lin, 1e-6));
+      }
+    }
+    io::write_csv(out / "rt_history.csv",
+                  {"time", "amplitude", "bubble_y", "spike_y", "mixing_fraction", "mass_light",
+                   "mass_heavy", "volume_light", "volume_heavy"},
+                  csv);
+    ChartSpec ca =
+        make_chart("Rayleigh-Taylor: interface amplitude", "time", "amplitude", {theory, amp});
+    ca.log_y = true;
+    ca.legend_position = "bottom-right";
+    res.charts.emplace_back(out / "rt_amplitude.png", std::move(ca));
+    res.charts.emplace_back(
+        out / "rt_bubble_spike.png",
+        make_chart("Rayleigh-Taylor: bubble and spike", "time", "y", {bubble, spike}));
+    res.charts.emplace_back(out / "rt_mixing.png",
+                            make_chart("Rayleigh-Taylor: particles surrounded by the other fluid",
+                                       "time", "fraction of particles", {mix}));
+
+    // Growth rate: from rest, linear theory gives a(t) = a0 cosh(sigma t); each output in the
+    // linear regime (a past 1.1 a0, so that the start-up is resolved, and k a < 0.6) gives
+    // sigma_i = acosh(a_i / a0) / t_i; the median of them is the measured rate.
+    std::vector<double> rates;
+    for (const auto& r : rows_) {
+      if (r.amplitude <= 1.1 * r0.amplitude || k_ * r.amplitude >= 0.6 || r.t <= r0.t) continue;
+      rates.push_back(std::acosh(r.amplitude / r0.amplitude) / (r.t - r0.t));
+    }
+    const double n = static_cast<double>(rates.size());
+    double rate = NAN;
+    if (rates.size() >= 3) {
+      std::sort(rates.begin(), rates.end());
+      rate = rates[rates.size() / 2];
+    }
+    double mix_max = 0;
+    for (const auto& r : rows_) mix_max = std::max(mix_max, r.mixing);
+    const Row& rl = rows_.back();
+    auto drift = [](double a, double b) { return b != 0 ? std::abs(a - b) / b : 0.0; };
+    res.figures["atwood"] = atwood_;
+    res.figures["wavenumber"] = k_;
+    res.figures["growth_rate_theory"] = sigma_;
+    if (std::isfinite(rate)) res.figures["growth_rate_measured"] = rate;
+    res.figures["growth_fit_points"] = n;
+    res.figures["amplitude_initial"] = r0.amplitude;
+    res.figures["amplitude_final"] = rl.amplitude;
+    res.figures["bubble_y_final"] = rl.bubble;
+    res.figures["spike_y_final"] = rl.spike;
+    res.figures["mixing_final"] = rl.mixing;
+    res.figures["mixing_max"] = mix_max;
+    res.figures["mass_drift_light"] = drift(rl.mass[0], r0.mass[0]);
+    res.figures["mass_drift_heavy"] = drift(rl.mass[1], r0.mass[1]);
+    res.figures["volume_drift_light"] = drift(rl.volume[0], r0.volume[0]);
+    res.figures["volume_drift_heavy"] = drift(rl.volume[1], r0.volume[1]);
+    res.summary.push_back(fmt::format(
+        "rayleigh-taylor: Atwood {:.3g}, k = {:.4g}; growth rate {} (linear theory {:.4g}); "
+        "amplitude {:.4g} -> {:.4g}, bubble y = {:.4g}, spike y = {:.4g}",
+        atwood_, k_,
+        std::isfinite(rate) ? fmt::format("{:.4g}", rate)
+                            : "not measured (too few "
+                              "points in the linear "
+                              "regime)",
+        sigma_, r0.amplitude, rl.amplitude, rl.bubble, rl.spike));
+    res.summary.push_back(fmt::format(
+        "  mixing fraction {:.4f} at the end (max {:.4f}); mass drift light {:.1e}, heavy {:.1e}; "
+        "volume drift light {:.2e}, heavy {:.2e}; written rt_history.csv",
+        rl.mixing, mix_max, res.figures["mass_drift_light"], res.figures["mass_drift_heavy"],
+        res.figures["volume_drift_light"], res.figures["volume_drift_heavy"]));
+    return res;
+  }
+
+ private:
+  struct Row {
+    double t = 0, amplitude = 0, bubble = 0, spike = 0, mixing = 0;
+    double mass[2] = {0, 0}, volume[2] = {0, 0};  // [0] light, [1] heavy
+  };
+
+  std::vector<double> heights(const Particles<2>& ps) const {
+    const auto& d = sc_.params.domain;
+    const CubicSpline<2> w(sc_.params.h);
+    CellList<2> cl;
+    cl.build(ps.r, d, w.support());
+    auto share = [&](const Vec<2>& x) {
+      double num = 0, den = 0;
+      cl.for_each_near(ps.r, x, w.support(), [&](int b, const Vec<2>&, double r) {
+        const double vw = ps.m[b] / ps.rho[b] * w.value(r);
+        den += vw;
+        if (ps.phase[b] == heavy_) num += vw;
+      });
+      return den > 0 ? num / den : 0.0;
+    };
+    const double dy = 0.25 * sc_.spacing;
+    const int ny = static_cast<int>(std::ceil(d.extent()[1] / dy));
+    std::vector<double> h(static_cast<std::size_t>(columns_), d.hi[1]);
+    for (int j = 0; j < columns_; ++j) {
+      const double x = d.lo[0] + (j + 0.5) * width_ / columns_;
+      double y_prev = d.lo[1], c_prev = share(Vec<2>(x, d.lo[1]));
+      if (c_prev >= 0.5) {
+        h[static_cast<std::size_t>(j)] = d.lo[1];
+        continue;
+      }
+      for (int i = 1; i <= ny; ++i) {
+        const double y = std::min(d.lo[1] + i * dy, d.hi[1]);
+        const double c = share(Vec<2>(x, y));
+        if (c >= 0.5) {
+          h[static_cast<std::size_t>(j)] = y_prev + (0.5 - c_prev) / (c - c_prev) * (y - y_prev);
+          break;
+        }
+        y_prev = y;
+        c_prev = c;
+      }
+    }
+    return h;
+  }
+
+  double mixing_fraction(const Particles<2>& ps, double h) const {
+    const std::size_t n = ps.size();
+    const CubicSpline<2> w(h);
+    std::vector<double> all(n, w.value(0.0)), other(n, 0.0);
+    CellList<2> cl;
+    cl.build(ps.r, sc_.params.domain, w.support());
+    cl.for_each_pair(ps.r, n, w.support(), [&](int a, int b, const Vec<2>&, double r) {
+      const double wab = w.value(r);
+      all[a] += wab;
+      all[b] += wab;
+      if (ps.phase[a] != ps.phase[b]) {
+        other[a] += wab;
+        other[b] += wab;
+      }
+    });
+    std::size_t mixed = 0;
+    for (std::size_t a = 0; a < n; ++a) mixed += other[a] > 0.5 * all[a] ? 1 : 0;
+    return n ? static_cast<double>(mixed) / static_cast<double>(n) : 0.0;
+  }
+
+  Scene<2> sc_;
+  int heavy_ = 1, columns_ = 4;
+  double atwood_ = 0, g_ = 0, nu_ = 0, width_ = 1, k_ = 0, sigma_ = 0;
+  std::vector<Row> rows_;
+};
+
+}  // namespace
+
+std::unique_ptr<Analysis<2>> make_rayleigh_taylor_analysis(const io::Config& cfg,
+                                                           const Scene<2>& scene) {
+  return std::make_unique<RayleighTaylor>(cfg, scene);
+}
+
+}  // namespace sph::cases
