@@ -1,6 +1,8 @@
 // sph: SPH computation of incompressible viscous flows (Pozorski & Wawrenczuk 2002).
+#include "paper.hpp"
 #include "render_command.hpp"
 #include "run.hpp"
+#include "sweep.hpp"
 
 #include <fmt/core.h>
 #include <CLI/CLI.hpp>
@@ -61,6 +63,47 @@ int main(int argc, char** argv) {
   auto* docs = cli.add_subcommand(
       "docs", "Print the case-file format (Markdown, generated from the schema)");
 
+  sph::app::SweepOptions sw;
+  std::string sw_schemes, sw_spacings, sw_resolutions, sw_factors, sw_out;
+  auto* swp = cli.add_subcommand(
+      "sweep", "Run a case over schemes, resolutions and time steps: sweep.csv and charts");
+  swp->add_option("case", sw.case_file, "Case file (TOML)")->required();
+  swp->add_option("--schemes", sw_schemes,
+                  "Comma-separated schemes: wcsph,projection,projection-density (default: the "
+                  "case's)");
+  swp->add_option("--spacings", sw_spacings, "Comma-separated particle spacings");
+  swp->add_option("--resolutions", sw_resolutions,
+                  "Comma-separated particle counts along x (spacing = domain width / N)")
+      ->excludes(swp->get_option("--spacings"));
+  swp->add_option("--dt-factors", sw_factors,
+                  "Comma-separated multiples of the stability limit (each time.* coefficient "
+                  "scaled, time.dt = 0); default: the case's time step");
+  swp->add_option("--set", sw.overrides, "Override a case key in every run (repeatable)")
+      ->take_all();
+  swp->add_option("--out", sw_out, "Output folder (default: output/sweep/<case name>/)");
+  swp->add_option("--jobs,-j", sw.jobs, "Runs at the same time (wall times then share the cores)")
+      ->check(CLI::PositiveNumber);
+  swp->add_option("--figure", sw.figures,
+                  "Figure of merit of summary.csv to chart (repeatable; default: the scene's "
+                  "errors)");
+  bool sw_no_charts = false;
+  swp->add_flag("--no-charts", sw_no_charts, "Write the tables only");
+  swp->add_flag("--quiet,-q", sw.quiet, "No line per finished run");
+
+  sph::app::PaperOptions pap;
+  std::string pap_out, pap_cases, pap_only, pap_skip;
+  auto* ppr = cli.add_subcommand(
+      "paper", "Regenerate the paper's figures 2 to 8 (fig2.png ... and report.md)");
+  ppr->add_option("--out", pap_out, "Output folder (default: output/paper)");
+  ppr->add_flag("--quick", pap.quick, "Coarse resolutions and short runs (a few minutes)");
+  ppr->add_option("--only", pap_only, "Comma-separated figures to make: fig2,...,fig8");
+  ppr->add_option("--skip", pap_skip, "Comma-separated figures or runs to leave out: re1000, fig8");
+  ppr->add_option("--re1000-resolution", pap.re1000_resolution,
+                  "Particles across the Re = 1000 cavity (default: the case's 240)")
+      ->check(CLI::PositiveNumber);
+  ppr->add_option("--cases", pap_cases, "Folder of the case files (default: ./cases)");
+  ppr->add_flag("--rerun", pap.rerun, "Run again where a finished run of the same case exists");
+
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -85,6 +128,35 @@ int main(int argc, char** argv) {
     if (width > 0) ropt.overrides.push_back(fmt::format("render.width={}", width));
     if (height > 0) ropt.overrides.push_back(fmt::format("render.height={}", height));
     return sph::app::render_output(ropt);
+  }
+  if (*swp) {
+    try {
+      if (!sw_schemes.empty()) sw.schemes = sph::app::parse_scheme_list(sw_schemes, "--schemes");
+      if (!sw_spacings.empty())
+        sw.spacings = sph::app::parse_number_list(sw_spacings, "--spacings");
+      if (!sw_resolutions.empty())
+        sw.resolutions = sph::app::parse_count_list(sw_resolutions, "--resolutions");
+      if (!sw_factors.empty())
+        sw.dt_factors = sph::app::parse_number_list(sw_factors, "--dt-factors");
+    } catch (const std::invalid_argument& e) {
+      fmt::print(stderr, "sph: error: sweep {}\n", e.what());
+      return sph::app::kBadInput;
+    }
+    if (!sw_out.empty()) sw.out_dir = sw_out;
+    sw.charts = !sw_no_charts;
+    return sph::app::sweep(sw);
+  }
+  if (*ppr) {
+    try {
+      if (!pap_only.empty()) pap.only = sph::app::parse_list(pap_only, "--only");
+      if (!pap_skip.empty()) pap.skip = sph::app::parse_list(pap_skip, "--skip");
+    } catch (const std::invalid_argument& e) {
+      fmt::print(stderr, "sph: error: paper {}\n", e.what());
+      return sph::app::kBadInput;
+    }
+    if (!pap_out.empty()) pap.out = pap_out;
+    if (!pap_cases.empty()) pap.cases_dir = pap_cases;
+    return sph::app::paper(pap);
   }
   if (*docs) {
     std::cout << sph::app::case_format_markdown();

@@ -1,5 +1,7 @@
 #include "run.hpp"
 
+#include "interrupt.hpp"
+#include "progress.hpp"
 #include "render_command.hpp"
 
 #include "cases/analysis.hpp"
@@ -17,6 +19,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 
@@ -31,12 +34,34 @@ double seconds_since(Clock::time_point t0) {
 }
 
 void error(const std::string& msg) {
+  erase_progress_line();
   std::fflush(stdout);
   fmt::print(stderr, "sph: error: {}\n", msg);
 }
 void warn(const std::string& msg) {
+  erase_progress_line();
   std::fflush(stdout);
   fmt::print(stderr, "sph: warning: {}\n", msg);
+}
+
+// A word of a command line, quoted for a POSIX shell when it needs it.
+std::string shell_word(const std::string& w) {
+  const bool plain = !w.empty() && w.find_first_not_of(
+                                       "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMN"
+                                       "OPQRSTUVWXYZ0123456789_@%+=:,./-") == std::string::npos;
+  if (plain) return w;
+  std::string q = "'";
+  for (char c : w) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+// The command that continues an interrupted run: the same case, --out and --set, from its
+// checkpoint.
+std::string restart_command(const RunOptions& o, const fs::path& checkpoint) {
+  std::string c = "sph run " + shell_word(o.case_file.string());
+  if (o.out_dir) c += " --out " + shell_word(o.out_dir->string());
+  for (const auto& s : o.overrides) c += " --set " + shell_word(s);
+  return c + " --restart " + shell_word(checkpoint.string());
 }
 
 io::Config load_case(const RunOptions& o) {
@@ -120,6 +145,14 @@ io::Checkpoint make_checkpoint(const Solver<D>& s, const io::Config& cfg) {
   c.id = ps.id;
   c.next_id = ps.size() ? *std::max_element(ps.id.begin(), ps.id.end()) + 1 : 0;
   c.scalars["wall_reflections"] = static_cast<double>(s.wall_reflections());
+  if (s.has_open_boundaries()) {  // the inlet state: slots, mass counters, ids, random numbers
+    const auto ob = s.open_boundary_state();
+    c.solver_state = ob.slot_volume;
+    c.scalars["mass_in"] = ob.mass_in;
+    c.scalars["mass_out"] = ob.mass_out;
+    c.next_id = std::max(c.next_id, ob.next_id);
+    c.rng_state = ob.rng;
+  }
   return c;
 }
 
@@ -189,6 +222,28 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
       const auto it = restart->scalars.find("wall_reflections");
       solver_ptr->restore_counters(
           restart->dt, it == restart->scalars.end() ? 0 : static_cast<long>(it->second));
+      if (solver_ptr->has_open_boundaries()) {
+        OpenBoundaryState ob;
+        ob.slot_volume = restart->solver_state;
+        auto scalar = [&](const char* k) {
+          const auto f = restart->scalars.find(k);
+          return f == restart->scalars.end() ? 0.0 : f->second;
+        };
+        ob.mass_in = scalar("mass_in");
+        ob.mass_out = scalar("mass_out");
+        ob.next_id = restart->next_id;
+        ob.rng = restart->rng_state;
+        if (ob.rng.empty())
+          throw io::IoError(fmt::format(
+              "checkpoint '{}': holds no inlet state (random-number state), but the case '{}' "
+              "has open boundaries",
+              opt.restart->string(), cfg.origin()));
+        try {
+          solver_ptr->restore_open_boundary_state(ob);
+        } catch (const std::invalid_argument& e) {
+          throw io::IoError(fmt::format("checkpoint '{}': {}", opt.restart->string(), e.what()));
+        }
+      }
     } else {
       solver_ptr = std::make_unique<Solver<D>>(scene.params, scene.particles);
     }
@@ -303,10 +358,16 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   const double steady_every = outputs.interval > 0 ? outputs.interval : t_end / 100;
   double steady_next = solver.time() + steady_every,
          steady_ke = solver.diagnostics().kinetic_energy;
-  auto last_progress = Clock::now();
+  Progress progress(Progress::choose(opt.quiet), t_end, solver.step_count(), solver.time());
   std::string stop_reason = "end time reached";
+  int interrupted_by = 0;  // the signal that stopped the run (interrupt.hpp), 0 if none
   try {
     while (solver.time() < t_end * (1 - 1e-12)) {
+      // SIGINT or SIGTERM since the last step: stop here, with the output and a checkpoint.
+      if ((interrupted_by = interrupt_signal()) != 0) {
+        stop_reason = "interrupted by " + interrupt_source(interrupted_by);
+        break;
+      }
       if (scene.max_steps > 0 && solver.step_count() >= scene.max_steps) {
         stop_reason = "time.max_steps reached";
         break;
@@ -342,16 +403,10 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
           break;
         }
       }
-      if (say && seconds_since(last_progress) > 5.0) {
-        last_progress = Clock::now();
-        const double el = seconds_since(t_start), frac = solver.time() / t_end;
-        fmt::print("sph: step {} t = {:.5g} ({:.1f} %) dt = {:.3g} {:.0f} steps/s ETA {:.0f} s\n",
-                   n, solver.time(), 100 * frac, dt, n / el,
-                   el * (1 - frac) / std::max(frac, 1e-12));
-        std::fflush(stdout);
-      }
+      progress.update(n, solver.time(), dt);
     }
   } catch (const BlowUp& b) {
+    progress.finish();
     error(b.what());
     std::fflush(stdout);
     fmt::print(
@@ -365,9 +420,36 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
     log_diag();
     return kBlowUp;
   }
+  progress.finish();
   if (solver.step_count() % diag_every != 0) log_diag();
   write_output();
   write_checkpoint();
+  auto write_summary = [&](double wall, const std::map<std::string, double>& figures) {
+    std::ostringstream summary;
+    summary << "key,value\n";
+    summary << fmt::format(
+        "steps,{}\nsimulated_time,{:.17g}\nwall_seconds,{:.6g}\nrender_seconds,{:.6g}\n"
+        "particles,{}\n",
+        solver.step_count(), solver.time(), wall, render_seconds, solver.particles().size());
+    summary << fmt::format("wall_reflections,{}\n", solver.wall_reflections());
+    for (const auto& [k, v] : figures) summary << fmt::format("{},{:.17g}\n", k, v);
+    io::write_text_atomic(out / "summary.csv", summary.str());
+  };
+  if (interrupted_by != 0) {
+    // No final frame, comparison or charts: the run is to be continued. The stop reason goes into
+    // summary.csv as numbers, like every value there: the exit status and the signal (-1 for
+    // request_interrupt()).
+    write_summary(seconds_since(t_start), {{"exit_status", static_cast<double>(kInterrupted)},
+                                           {"stop_signal", static_cast<double>(interrupted_by)}});
+    const fs::path checkpoint = out / "checkpoint.h5";
+    std::fflush(stdout);
+    fmt::print(stderr,
+               "sph: interrupted by {} at step {}, t = {:.6g}; checkpoint written to {} (continue "
+               "with: {})\n",
+               interrupt_source(interrupted_by), solver.step_count(), solver.time(),
+               checkpoint.string(), restart_command(opt, checkpoint));
+    return kInterrupted;
+  }
   if (cfg.get_bool("render.final") || frames.every > 0 || frames.interval > 0) render_frame();
 
   auto res = analysis->finish(solver, out);
@@ -379,15 +461,7 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
     render_seconds += seconds_since(t0);
   }
   const double wall = seconds_since(t_start);
-  std::ostringstream summary;
-  summary << "key,value\n";
-  summary << fmt::format(
-      "steps,{}\nsimulated_time,{:.17g}\nwall_seconds,{:.6g}\nrender_seconds,{:.6g}\nparticles,{}"
-      "\n",
-      solver.step_count(), solver.time(), wall, render_seconds, solver.particles().size());
-  summary << fmt::format("wall_reflections,{}\n", solver.wall_reflections());
-  for (const auto& [k, v] : res.figures) summary << fmt::format("{},{:.17g}\n", k, v);
-  io::write_text_atomic(out / "summary.csv", summary.str());
+  write_summary(wall, res.figures);
   fmt::print("sph: {} after {} steps, t = {:.6g}, wall {:.2f} s (render {:.2f} s)\n", stop_reason,
              solver.step_count(), solver.time(), wall, render_seconds);
   for (const auto& line : res.summary) fmt::print("{}\n", line);
@@ -425,7 +499,8 @@ int check_dim(const io::Config& cfg) {
   fmt::print("neighbours within 2h (mirrors included): min {}, mean {:.1f}, max {}\n", mn, mean,
              mx);
   // Overlapping and out-of-domain initial particles.
-  const auto& ps = s->particles();
+  // The scene's own particles (the solver adds the inlet and outlet zones' outside the domain).
+  const auto& ps = scene.particles;
   long outside = 0;
   for (const auto& x : ps.r)
     if (!scene.params.domain.contains(x)) ++outside;
@@ -496,6 +571,8 @@ int guarded(F&& f) {
 }  // namespace
 
 int run(const RunOptions& o) {
+  // SIGINT and SIGTERM stop the run after the step in progress (run_dim asks after every step).
+  const InterruptHandlers handlers;
   return guarded([&] {
     const auto cfg = load_case(o);
     return dispatch<RunD>(static_cast<int>(cfg.get_int("case.dimension")), cfg, o);

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# The accuracy-against-cost and stability sweeps of the README (issue 7), with `sph sweep`:
+#   poiseuille  cases/poiseuille.toml, 3 schemes x 10, 20, 40 particles across x dt factors 1, 2
+#   cavity      cases/cavity-re100.toml, 3 schemes x 20^2, 40^2, 80^2 particles, dt factor 1, t = 20
+#               (about 45 minutes on the 2-core machine, most of it wcsph at 80^2)
+#   stability   cases/poiseuille.toml (20 across) and the Re = 100 cavity at 20^2 to t = 5,
+#               3 schemes x dt factors 0.5, 1, 2, 4, 8
+# Each sweep writes into OUT/<name>/ (default OUT=output/sweeps); the small files (sweep.csv,
+# sweep.md, the charts) are copied to bench/results/sweep-<name>/.
+# Environment: SWEEPS (default "poiseuille stability cavity"), OUT, SPH (the program, default
+# build/release/app/sph), NICE (default 10), JOBS (runs at a time, default 1: wall times are
+# measured one run at a time).
+set -euo pipefail
+
+cd "$(dirname "$0")/.."
+SWEEPS=${SWEEPS:-"poiseuille stability cavity"}
+OUT=${OUT:-output/sweeps}
+SPH=${SPH:-build/release/app/sph}
+NICE=${NICE:-10}
+JOBS=${JOBS:-1}
+all=wcsph,projection,projection-density
+
+sweep() {  # name, then the sph sweep arguments
+  local name=$1
+  shift
+  echo "== $name: sph sweep $* --out $OUT/$name"
+  nice -n "$NICE" "$SPH" sweep "$@" --jobs "$JOBS" --out "$OUT/$name" --quiet
+  mkdir -p "bench/results/sweep-$name"
+  cp "$OUT/$name"/sweep.csv "$OUT/$name"/sweep.md "bench/results/sweep-$name/"
+  cp "$OUT/$name"/*.png "bench/results/sweep-$name/" 2>/dev/null || true
+}
+
+for s in $SWEEPS; do
+  case $s in
+    poiseuille)
+      sweep poiseuille cases/poiseuille.toml --schemes $all --resolutions 10,20,40 \
+        --dt-factors 1,2
+      ;;
+    cavity)
+      sweep cavity-re100 cases/cavity-re100.toml --schemes $all --resolutions 20,40,80 \
+        --dt-factors 1
+      ;;
+    stability)
+      sweep stability-poiseuille cases/poiseuille.toml --schemes $all --dt-factors 0.5,1,2,4,8
+      sweep stability-cavity-re100 cases/cavity-re100.toml --schemes $all --resolutions 20 \
+        --dt-factors 0.5,1,2,4,8 --set time.end=5
+      ;;
+    *)
+      echo "unknown sweep '$s' (poiseuille, cavity, stability)" >&2
+      exit 2
+      ;;
+  esac
+done
