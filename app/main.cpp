@@ -89,6 +89,9 @@ int main(int argc, char** argv) {
   bool sw_no_charts = false;
   swp->add_flag("--no-charts", sw_no_charts, "Write the tables only");
   swp->add_flag("--quiet,-q", sw.quiet, "No line per finished run");
+  swp->add_flag("--resume", sw.resume,
+                "Keep the runs of an earlier sweep into the same folder that finished with the "
+                "same case (their own wall time is kept)");
 
   sph::app::PaperOptions pap;
   std::string pap_out, pap_cases, pap_only, pap_skip;

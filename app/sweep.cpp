@@ -62,6 +62,13 @@ long case_particle_count(const io::Config& cfg) { return scene_facts(cfg).partic
 
 namespace {
 
+std::string slurp(const fs::path& f) {
+  std::ifstream in(f, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 // summary.csv as key -> value (empty when the file is missing).
 std::map<std::string, double> read_summary(const fs::path& file) {
   std::map<std::string, double> m;
@@ -201,10 +208,13 @@ std::string stability_table(const std::vector<SweepRow>& rows, const std::vector
       for (const auto& r : rows) {
         if (group_of(r, false, by_resolution) != g || !r.point.dt_factor || *r.point.dt_factor != f)
           continue;
-        if (r.status == "ok") {
-          const auto it = r.figures.find(fig);
-          cell = it == r.figures.end() ? "stable"
-                                       : fmt::format("stable ({} {})", fig, fmt_num(it->second, 3));
+        const auto it = r.figures.find(fig);
+        const std::string value =
+            it == r.figures.end() ? "" : fmt::format(" ({} {})", fig, fmt_num(it->second, 3));
+        if (sweep_row_stable(r)) {
+          cell = "stable" + value;
+        } else if (r.status == "ok") {
+          cell = "DIVERGED, no blow-up caught" + value;
         } else if (r.status == "blow-up") {
           cell = fmt::format("BLOW-UP step {}, t = {}", r.blowup_step, fmt_num(r.blowup_time, 3));
         } else {
@@ -266,6 +276,7 @@ int sweep(const SweepOptions& o) {
   std::optional<io::Config> base;
   std::vector<SweepPoint> points;
   std::vector<SweepRow> rows;
+  std::vector<std::string> resolved;  // each run's case.toml
   try {
     if (!fs::exists(o.case_file))
       throw io::CaseError(fmt::format("{}: no such case file", o.case_file.string()));
@@ -290,6 +301,7 @@ int sweep(const SweepOptions& o) {
       SweepRow r;
       r.point = p;
       const auto cfg = io::Config::load(o.case_file, cases::case_schema(), p.overrides);
+      resolved.push_back(cfg.to_toml());
       const auto f = scene_facts(cfg);
       r.particles = f.particles;
       r.end_time = f.end_time;
@@ -334,6 +346,19 @@ int sweep(const SweepOptions& o) {
       }
       SweepRow& r = rows[i];
       const fs::path dir = out / r.point.name;
+      if (o.resume && fs::exists(dir / "summary.csv") && fs::exists(dir / "case.toml") &&
+          slurp(dir / "case.toml") == resolved[i]) {
+        // Finished earlier with the same case: its own wall time (summary.csv) stands.
+        std::lock_guard<std::mutex> lock(mu);
+        r.wall_seconds = read_summary(dir / "summary.csv")["wall_seconds"];
+        collect(r, dir, kOk);
+        ++done;
+        write_table();
+        if (!o.quiet)
+          fmt::print("sph sweep: [{}/{}] {}: finished earlier, kept ({} s)\n", done, rows.size(),
+                     r.point.name, fmt_num(r.wall_seconds, 3));
+        continue;
+      }
       for (const char* f :
            {"summary.csv", "diagnostics.csv", "blowup_particles.csv", "checkpoint.h5"})
         fs::remove(dir / f);  // a stale file of an earlier sweep must not pass for this run's
@@ -431,6 +456,21 @@ int sweep(const SweepOptions& o) {
       s.series = series_by_group(all, false, by_resolution, lg2_factor, [](const SweepRow& r) {
         return r.status == "ok" ? 1.0 : r.time_reached / r.end_time;
       });
+      // Runs that ended without a blow-up but with errors above 1 (sweep_row_stable).
+      std::vector<const SweepRow*> diverged;
+      for (const auto* r : all)
+        if (r->status == "ok" && !sweep_row_stable(*r)) diverged.push_back(r);
+      if (!diverged.empty()) {
+        render::Series d;
+        d.label = "ran to the end but diverged (error > 1)";
+        d.style = render::Series::Style::Points;
+        d.color_index = 3;
+        for (const auto* r : diverged) {
+          d.x.push_back(lg2_factor(*r));
+          d.y.push_back(1.0);
+        }
+        s.series.push_back(std::move(d));
+      }
       if (!s.series.empty()) draw(s, out / "stability.png", backend, charts);
     }
   }

@@ -39,7 +39,8 @@ struct SweepOptions {
   std::vector<std::string> figures;  // figures of merit to chart (default: the scene's errors)
   int jobs = 1;                      // runs at the same time (threads)
   bool charts = true;
-  bool quiet = false;  // no per-run progress lines
+  bool quiet = false;   // no per-run progress lines
+  bool resume = false;  // keep the runs that already finished with the same resolved case
 };
 
 // What the expansion needs to know about the case (from its resolved configuration).
@@ -77,6 +78,17 @@ struct SweepRow {
   double blowup_time = std::numeric_limits<double>::quiet_NaN();
   std::map<std::string, double> figures;  // the scene's figures of merit from summary.csv
 };
+
+// Stable: the run ended without a blow-up ("ok") and every error figure of its summary (a key
+// holding "error": errors against the reference in units of its scale, u_max or the lid speed) is
+// finite and at most 1. A run can stay clear of the blow-up checks and still diverge: its steps
+// shrink with the CFL limit as the speeds grow, and it ends with errors far above 100 %.
+inline bool sweep_row_stable(const SweepRow& r) {
+  if (r.status != "ok") return false;
+  for (const auto& [k, v] : r.figures)
+    if (k.find("error") != std::string::npos && !(std::isfinite(v) && v <= 1.0)) return false;
+  return true;
+}
 
 inline const std::vector<std::string>& sweep_schemes() {
   static const std::vector<std::string> s{"wcsph", "projection", "projection-density"};
@@ -216,9 +228,9 @@ inline std::vector<SweepPoint> expand_sweep(const SweepOptions& o, const SweepCa
 // The fixed columns of sweep.csv, then the union of the rows' figures of merit (sorted).
 inline std::vector<std::string> sweep_columns(const std::vector<SweepRow>& rows) {
   std::vector<std::string> cols{
-      "run",      "scheme",       "spacing",        "resolution",   "particles", "dt_factor",
-      "dt",       "steps",        "particle_steps", "wall_seconds", "status",    "exit_code",
-      "end_time", "time_reached", "blowup_step",    "blowup_time"};
+      "run",       "scheme",   "spacing",        "resolution",   "particles",  "dt_factor",
+      "dt",        "steps",    "particle_steps", "wall_seconds", "status",     "stable",
+      "exit_code", "end_time", "time_reached",   "blowup_step",  "blowup_time"};
   std::set<std::string> figs;
   for (const auto& r : rows)
     for (const auto& [k, v] : r.figures) figs.insert(k);
@@ -247,6 +259,7 @@ inline std::string sweep_csv(const std::vector<SweepRow>& rows) {
         num(r.particle_steps),
         num(r.wall_seconds),
         r.status,
+        sweep_row_stable(r) ? "1" : "0",
         std::to_string(r.exit_code),
         num(r.end_time),
         num(r.time_reached),

@@ -24,7 +24,7 @@ sweep() {  # name, then the sph sweep arguments
   local name=$1
   shift
   echo "== $name: sph sweep $* --out $OUT/$name"
-  nice -n "$NICE" "$SPH" sweep "$@" --jobs "$JOBS" --out "$OUT/$name" --quiet
+  nice -n "$NICE" "$SPH" sweep "$@" --jobs "$JOBS" --out "$OUT/$name"
   mkdir -p "bench/results/sweep-$name"
   cp "$OUT/$name"/sweep.csv "$OUT/$name"/sweep.md "bench/results/sweep-$name/"
   cp "$OUT/$name"/*.png "bench/results/sweep-$name/" 2>/dev/null || true

@@ -174,6 +174,8 @@ TEST(SweepTable, OneRowPerRunWithTheUnionOfFigures) {
   EXPECT_EQ(t[1][col("dt_factor")], "1");
   EXPECT_EQ(t[1][col("particle_steps")], "640000");
   EXPECT_EQ(t[1][col("status")], "ok");
+  EXPECT_EQ(t[1][col("stable")], "1");
+  EXPECT_EQ(t[2][col("stable")], "0");
   EXPECT_EQ(t[1][col("u_rms_error")], "0.0017");
   EXPECT_EQ(t[1][col("wall_reflections")], "");  // figures the run does not have stay empty
   EXPECT_EQ(t[1][col("blowup_step")], "");
@@ -185,6 +187,20 @@ TEST(SweepTable, OneRowPerRunWithTheUnionOfFigures) {
   EXPECT_EQ(t[2][col("wall_seconds")], "");  // NaN: not measured
   EXPECT_EQ(t[2][col("u_rms_error")], "");
   EXPECT_EQ(default_sweep_figures(rows), (std::vector<std::string>{"u_rms_error", "v_rms_error"}));
+}
+
+TEST(SweepTable, ARunThatEndsWithHugeErrorsIsNotStable) {
+  SweepRow r;
+  r.status = "ok";
+  r.figures = {{"max_rel_error", 0.0047}, {"density_rms_final", 3.0}};
+  EXPECT_TRUE(sweep_row_stable(r));   // only error figures count
+  r.figures["max_rel_error"] = 26.6;  // measured: wcsph on Poiseuille at 4 x the limit
+  EXPECT_FALSE(sweep_row_stable(r));
+  r.figures["max_rel_error"] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(sweep_row_stable(r));
+  r.figures.clear();
+  r.status = "blow-up";
+  EXPECT_FALSE(sweep_row_stable(r));
 }
 
 }  // namespace

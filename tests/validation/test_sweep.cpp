@@ -74,6 +74,7 @@ TEST(Sweep, RecordsBlowUpsAndGoesOn) {
     const bool stable = i % 2 == 0;
     EXPECT_EQ(t.at(i, "status"), stable ? "ok" : "blow-up");
     EXPECT_EQ(t.at(i, "exit_code"), stable ? "0" : "3");
+    EXPECT_EQ(t.at(i, "stable"), stable ? "1" : "0");
     if (stable) {
       EXPECT_LT(t.num(i, "max_rel_error"), 0.01);  // measured 0.0037 (wcsph), 0.0038
       EXPECT_NEAR(t.num(i, "time_reached"), 0.1, 1e-12);
