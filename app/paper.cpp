@@ -569,6 +569,7 @@ FigureReport fig8(Paper& p) {
   FigureReport f{"fig8",
                  "Rayleigh-Taylor instability: (a) initial particle locations, (b) later particle "
                  "locations, (c) velocity field at a later instant; light and heavy fluid"};
+  f.merit = {"growth_rate_theory", "growth_rate_measured", "amplitude_final", "mixing_max"};
   const fs::path file = p.case_path("rayleigh-taylor.toml");
   if (!fs::exists(file)) {
     f.status = "missing";

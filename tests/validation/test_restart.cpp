@@ -15,7 +15,8 @@ int run_with_restart(const std::string& case_file, const std::filesystem::path& 
 
 template <class V>
 bool same_bits(const V& a, const V& b) {
-  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0);
 }
 
 void check_exact_restart(const std::string& case_file, std::vector<std::string> common, int n) {
