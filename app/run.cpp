@@ -409,13 +409,16 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
     progress.finish();
     error(b.what());
     std::fflush(stdout);
-    fmt::print(
-        stderr, "sph: hint: {}\n",
-        fmt::format(
-            "the step failed the '{}' check; reduce time.dt (or time.cfl / time.viscous / "
-            "time.sound) "
-            "below the binding limit, or refine the spacing. The last good output is kept in {}",
-            b.check, out.string()));
+    const std::string remedy =
+        b.check == "density-collapse"
+            ? "without the density correction (3.12) the particle density drifts: use "
+              "scheme.name = projection-density (or raise stability.max_density_rms to go on)"
+            : "reduce time.dt (or time.cfl / time.viscous / time.sound) below the binding limit, "
+              "or refine the spacing";
+    fmt::print(stderr,
+               "sph: hint: the step failed the '{}' check; {}. The last good output is kept "
+               "in {}\n",
+               b.check, remedy, out.string());
     write_offenders(out / "blowup_particles.csv", solver, b);
     log_diag();
     return kBlowUp;

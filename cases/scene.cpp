@@ -436,6 +436,7 @@ Scene<D> build_scene(const io::Config& cfg) {
   p.force_coefficient = cfg.get_float("time.body_force");
   p.sound_coefficient = cfg.get_float("time.sound");
   p.max_speed = cfg.get_float("stability.max_speed");
+  p.max_density_rms = cfg.get_float("stability.max_density_rms");
   sc.end_time = cfg.get_float("time.end");
   sc.max_steps = static_cast<long>(cfg.get_int("time.max_steps"));
   sc.steady_tolerance = cfg.get_float("time.steady_tolerance");

@@ -289,7 +289,13 @@ io::Schema make_schema() {
   s.add(num("stability.max_speed", 0.0, "m/s",
             "A particle faster than this is a blow-up; 0: 10 x the velocity scale (wcsph: 10 x the "
             "larger of the velocity scale and c).",
-            0.0));
+            0.0))
+      .add(num("stability.max_density_rms", 0.5, "",
+               "Incompressible schemes: a density rms at the auxiliary-mesh cell centres (relative "
+               "to rho0) above this is a collapse of the particle distribution and stops the run "
+               "(the projection without the density correction drifts there, the paper's Fig. 4); "
+               "0: no check.",
+               0.0));
 
   s.add(integer("analysis.track_id", -1,
                 "damping-1d: id of the particle whose velocity is recorded; -1: the first "

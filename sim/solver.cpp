@@ -295,6 +295,20 @@ void Solver<D>::step(double dt) {
   compute_density();
   compute_pressure();
   compute_diagnostics();
+  if (corrector_ && params_.max_density_rms > 0 &&
+      !(diag_.mesh_density_rms <= params_.max_density_rms)) {
+    // The particles have bunched up or left holes: the state no longer represents the fluid.
+    std::vector<std::size_t> bad;
+    for (std::size_t a = 0; a < ps_.size(); ++a)
+      if (std::abs(ps_.rho[a] / phase_rho0(ps_.phase[a]) - 1.0) > params_.max_density_rms)
+        bad.push_back(a);
+    std::ostringstream msg;
+    msg << "density collapse at step " << step_ << ", t = " << time_
+        << ": the density rms at the auxiliary-mesh cell centres is " << diag_.mesh_density_rms
+        << " of rho0 (limit stability.max_density_rms = " << params_.max_density_rms << "; "
+        << bad.size() << " particle(s) more than that off rho0)";
+    throw BlowUp(msg.str(), step_, time_, "density-collapse", bad);
+  }
 }
 
 template <int D>

@@ -63,6 +63,9 @@ struct SolverParams {
   double force_coefficient = 0.25;     // dt <= 0.25 (h / |g|)^(1/2)
   double sound_coefficient = 0.25;     // dt <= 0.25 h / c (wcsph)
   double max_speed = 0.0;              // a speed above this is a blow-up (0: automatic)
+  // Incompressible schemes: a mesh density rms / rho0 above this is a collapse of the particle
+  // distribution, stopped like a blow-up (0: no check).
+  double max_density_rms = 0.0;
 
   double aux_spacing = 0.0;   // auxiliary mesh spacing (incompressible schemes)
   int projection_passes = 1;  // passes of the projection (3.4) per step (fixed-point iteration)
@@ -124,7 +127,7 @@ class BlowUp : public std::runtime_error {
         particles(std::move(particles)) {}
   long step;
   double time;
-  std::string check;                   // "non-finite", "escaped", "runaway-speed"
+  std::string check;  // "non-finite", "escaped", "runaway-speed", "density-collapse"
   std::vector<std::size_t> particles;  // offending particle indices
 };
 
