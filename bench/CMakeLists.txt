@@ -11,3 +11,7 @@ target_link_libraries(sph_bench PRIVATE sph_sim benchmark::benchmark sph_warning
 # The auxiliary-mesh Poisson solvers (back-substitution, refactor, PCG, CHOLMOD variants).
 add_executable(sph_bench_poisson bench_poisson.cpp)
 target_link_libraries(sph_bench_poisson PRIVATE sph_aux_mesh benchmark::benchmark sph_warnings)
+
+# Whole steps with the particles' memory order scrambled (renumbering by cell, kernel branches).
+add_executable(sph_bench_order bench_order.cpp)
+target_link_libraries(sph_bench_order PRIVATE sph_sim sph_warnings)
