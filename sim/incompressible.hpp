@@ -187,17 +187,7 @@ class IncompressibleCorrector {
   }
 
   // rho(x_c) = sum_b m_b W(x_c - r_b), eq. (3.5), over particles and ghosts.
-  void mesh_density(std::vector<double>& out) const {
-    out.assign(mesh_.size(), 0.0);
-#pragma omp parallel for schedule(static) if (mesh_.size() >= kParallelThreshold)
-    for (std::size_t c = 0; c < mesh_.size(); ++c) {
-      double sum = 0;
-      s_.cells_.for_each_near(
-          s_.ext_r_, mesh_.centre(c), s_.kernel_.support(),
-          [&](int b, const Vec<D>&, double r) { sum += s_.ext_m_[b] * s_.kernel_.value(r); });
-      out[c] = sum;
-    }
-  }
+  void mesh_density(std::vector<double>& out) const { mesh_sum(s_.ext_m_, out); }
 
   // Open boundaries. With the outlet face the only Dirichlet face, the projection changes the
   // outflow by the integral of its right-hand side (Gauss: the sum of q V is the flux of grad psi
