@@ -19,6 +19,8 @@
 //   # not-naming-file: WHY   the message need not contain the case-file path
 //   # known-issue: WHY       skip the test (a known problem outside the reader; see the reason)
 // Other comment lines are free text.
+#include "run_case.hpp"
+
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -180,25 +182,8 @@ struct Result {
 Result run_sph(const std::vector<std::string>& args, const fs::path& cwd, const fs::path& scratch) {
   Result r;
   const fs::path out_file = scratch / "stdout.txt", err_file = scratch / "stderr.txt";
-  std::vector<std::string> argv_s{SPH_BINARY};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& a : argv_s) argv.push_back(a.data());
-  argv.push_back(nullptr);
-
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 1, out_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 2, err_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addchdir_np(&fa, cwd.c_str());
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) {
-    r.spawn_error = std::strerror(rc);
-    return r;
-  }
+  const pid_t pid = sph::testing::spawn_sph(args, out_file, err_file, cwd, r.spawn_error);
+  if (pid < 0) return r;
   r.started = true;
 
   const auto t0 = std::chrono::steady_clock::now();

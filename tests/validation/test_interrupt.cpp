@@ -62,35 +62,9 @@ class Child {
   Child(const std::vector<std::string>& args, const fs::path& scratch)
       : out_(scratch / "stdout.txt"), err_(scratch / "stderr.txt") {
     fs::create_directories(scratch);
-    std::vector<std::string> argv_s{SPH_BINARY};
-    argv_s.insert(argv_s.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : argv_s) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 1, out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&fa, 2, err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    // The child starts with SIGINT and SIGTERM at their defaults, whatever the test runner set.
-    posix_spawnattr_t at;
-    posix_spawnattr_init(&at);
-    sigset_t dfl;
-    sigemptyset(&dfl);
-    sigaddset(&dfl, SIGINT);
-    sigaddset(&dfl, SIGTERM);
-    posix_spawnattr_setsigdefault(&at, &dfl);
-    sigset_t none;
-    sigemptyset(&none);
-    posix_spawnattr_setsigmask(&at, &none);
-    posix_spawnattr_setflags(&at, POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
-    const int rc = posix_spawn(&pid_, argv[0], &fa, &at, argv.data(), environ);
-    posix_spawnattr_destroy(&at);
-    posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0) {
-      pid_ = -1;
-      ADD_FAILURE() << "posix_spawn " << SPH_BINARY << ": " << std::strerror(rc);
-    }
+    std::string error;
+    pid_ = spawn_sph(args, out_, err_, {}, error);
+    if (pid_ < 0) ADD_FAILURE() << error;
   }
   ~Child() { kill_now(); }  // never leaves a program running behind a failed test
 
