@@ -580,21 +580,12 @@ void Solver<D>::setup_open_boundaries(bool fresh_run) {
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   for (const auto& o : open_sides_) {
     const double rho0 = phase_rho0(o.phase);
-    double area = 1.0;
-    for (int b = 0; b < D; ++b)
-      if (b != o.axis) area *= o.slot_size[b];
+    const double area = o.slot_area();
     const double vp = std::pow(dx, D), along = vp / area;
     const double face = o.side ? params_.domain.hi[o.axis] : params_.domain.lo[o.axis];
     const double outward = o.side ? 1.0 : -1.0;
     for (std::size_t j = 0; j < o.slot_count; ++j) {
-      Vec<D> base = Vec<D>::Zero();
-      std::size_t rem = j;
-      for (int b = 0; b < D; ++b) {
-        if (b == o.axis) continue;
-        const std::size_t ib = rem % static_cast<std::size_t>(o.slots[b]);
-        rem /= static_cast<std::size_t>(o.slots[b]);
-        base[b] = params_.domain.lo[b] + static_cast<double>(ib) * o.slot_size[b];
-      }
+      const Vec<D> base = o.slot_corner(j, params_.domain);
       double d_last = 0;
       for (int i = 0;; ++i) {
         const double d = (i + 0.5) * along;
@@ -727,23 +718,16 @@ void Solver<D>::create_inlet_particles(std::size_t side_index, double dt) {
   const auto& side = params_.sides[o.axis][o.side];
   const double dx = params_.spacing > 0 ? params_.spacing : params_.h / 1.3;
   const double vp = std::pow(dx, D), rho0 = phase_rho0(o.phase);
-  double area = 1.0;
-  for (int b = 0; b < D; ++b)
-    if (b != o.axis) area *= o.slot_size[b];
+  const double area = o.slot_area();
   const double face = o.side ? params_.domain.hi[o.axis] : params_.domain.lo[o.axis];
   const double inward = o.side ? -1.0 : 1.0;
   const double upstream = face - inward * o.width;  // the zone's outer end
   const double t_n = time_ - dt;                    // the zone moved with the velocity at t^n
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   for (std::size_t j = 0; j < o.slot_count; ++j) {
-    Vec<D> x = Vec<D>::Zero();
-    std::size_t rem = j;
-    for (int b = 0; b < D; ++b) {
-      if (b == o.axis) continue;
-      const std::size_t ib = rem % static_cast<std::size_t>(o.slots[b]);
-      rem /= static_cast<std::size_t>(o.slots[b]);
-      x[b] = params_.domain.lo[b] + (static_cast<double>(ib) + 0.5) * o.slot_size[b];
-    }
+    Vec<D> x = o.slot_corner(j, params_.domain);
+    for (int b = 0; b < D; ++b)
+      if (b != o.axis) x[b] += 0.5 * o.slot_size[b];  // the slot's centre
     x[o.axis] = upstream;
     const Vec<D> u_end = side.profile ? side.profile(x, t_n) : side.velocity;
     double& vol = slot_volume_[o.first_slot + j];

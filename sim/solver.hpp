@@ -263,6 +263,23 @@ class Solver {
     std::array<int, D> slots{};
     Vec<D> slot_size = Vec<D>::Zero();
     std::size_t first_slot = 0, slot_count = 0;  // range in slot_volume_
+    // The lower corner of slot j on the face (its coordinate along `axis` left zero).
+    Vec<D> slot_corner(std::size_t j, const Box<D>& domain) const {
+      Vec<D> x = Vec<D>::Zero();
+      for (int b = 0; b < D; ++b) {
+        if (b == axis) continue;
+        const std::size_t ib = j % static_cast<std::size_t>(slots[b]);
+        j /= static_cast<std::size_t>(slots[b]);
+        x[b] = domain.lo[b] + static_cast<double>(ib) * slot_size[b];
+      }
+      return x;
+    }
+    double slot_area() const {
+      double area = 1.0;
+      for (int b = 0; b < D; ++b)
+        if (b != axis) area *= slot_size[b];
+      return area;
+    }
   };
   std::vector<OpenSide> open_sides_;
   // Per particle at the start of the step: the open side whose zone holds it, -1 in the fluid.
