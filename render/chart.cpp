@@ -11,11 +11,13 @@
 #include <vtkPlot.h>
 #include <vtkPlotPoints.h>
 #include <vtkRenderer.h>
+#include <vtkStringArray.h>
 #include <vtkTable.h>
 #include <vtkTextProperty.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 #include <utility>
@@ -81,6 +83,31 @@ void nice_linear_axis(vtkAxis* a, Range r, int count) {
   a->SetCustomTickPositions(ticks);
   a->SetNotation(vtkAxis::FIXED_NOTATION);
   a->SetPrecision(tick_decimals(step));
+}
+
+// A log axis drawn as a linear one over log10 of the data (the series are transformed when the
+// table is filled): VTK 9.1's own log scale (vtkAxis::SetLogScale) misplaces the points of a chart
+// whose axis range is fixed before it draws. Ticks at 1, 2, 5 x 10^k (decades only over more than
+// three decades), labelled with the values themselves.
+void log_axis(vtkAxis* a, Range r) {
+  const double pad = 0.02 * (r.hi - r.lo);
+  r = {r.lo - pad, r.hi + pad};
+  a->SetBehavior(vtkAxis::FIXED);
+  a->SetRange(r.lo, r.hi);
+  vtkNew<vtkDoubleArray> ticks;
+  vtkNew<vtkStringArray> labels;
+  const bool decades_only = r.hi - r.lo > 3.0;
+  for (int k = static_cast<int>(std::floor(r.lo)); k <= static_cast<int>(std::ceil(r.hi)); ++k)
+    for (double m : {1.0, 2.0, 5.0}) {
+      if (decades_only && m != 1.0) continue;
+      const double t = k + std::log10(m);
+      if (t < r.lo || t > r.hi) continue;
+      ticks->InsertNextValue(t);
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%g", m * std::pow(10.0, k));
+      labels->InsertNextValue(buf);
+    }
+  a->SetCustomTickPositions(ticks, labels);
 }
 
 // The legend's corner: the requested one if no data run under it, else the one with the least
@@ -202,7 +229,6 @@ void write_chart(const ChartSpec& spec, const std::filesystem::path& png, Backen
                           "' asks for a log x axis but has "
                           "values <= 0");
       }
-      xa->SetLogScale(true);
     }
     if (spec.log_y) {
       if (!positive) {
@@ -210,18 +236,22 @@ void write_chart(const ChartSpec& spec, const std::filesystem::path& png, Backen
                           "' asks for a log y axis but has "
                           "values <= 0");
       }
-      ya->SetLogScale(true);
     }
-    if (spec.x_range && spec.log_x) {
-      xa->SetBehavior(vtkAxis::FIXED);
-      xa->SetUnscaledRange(spec.x_range->first, spec.x_range->second);
-    }
-    if (spec.y_range && spec.log_y) {
-      ya->SetBehavior(vtkAxis::FIXED);
-      ya->SetUnscaledRange(spec.y_range->first, spec.y_range->second);
-    }
-    if (!spec.log_x) nice_linear_axis(xa, xr, 8);
-    if (!spec.log_y) nice_linear_axis(ya, yr, 6);
+    auto log10_range = [](const std::optional<std::pair<double, double>>& given, Range data) {
+      return given ? Range{std::log10(given->first), std::log10(given->second)} : data;
+    };
+    if (spec.log_x)
+      log_axis(xa, log10_range(spec.x_range, xr));
+    else
+      nice_linear_axis(xa, xr, 8);
+    if (spec.log_y)
+      log_axis(ya, log10_range(spec.y_range, yr));
+    else
+      nice_linear_axis(ya, yr, 6);
+    auto on_axis = [](double v, bool log) {
+      if (!log) return v;
+      return v > 0.0 ? std::log10(v) : std::numeric_limits<double>::quiet_NaN();
+    };
 
     // A palette that prints well and stays apart in grey scale (Tableau 10).
     static const unsigned char palette[][3] = {
@@ -238,8 +268,8 @@ void write_chart(const ChartSpec& spec, const std::filesystem::path& png, Backen
       xs->SetName("x");
       ys->SetName(s.label.empty() ? ("series " + std::to_string(k)).c_str() : s.label.c_str());
       for (std::size_t i = 0; i < s.x.size(); ++i) {
-        xs->InsertNextValue(s.x[i]);
-        ys->InsertNextValue(s.y[i]);
+        xs->InsertNextValue(on_axis(s.x[i], spec.log_x));
+        ys->InsertNextValue(on_axis(s.y[i], spec.log_y));
       }
       table->AddColumn(xs);
       table->AddColumn(ys);
