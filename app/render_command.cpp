@@ -188,6 +188,15 @@ render::FrameOptions frame_options_from_case(const io::Config& cfg, double h) {
   f.streamlines = cfg.get_bool("render.streamlines");
   f.stream_function = cfg.get_bool("render.stream_function");
   f.smoothing_length = h;
+  // Phase legend: each fluid's density, e.g. "rho 2" (the pane is narrow).
+  if (cfg.has_table("fluid2") || cfg.has_table("fluid3") || cfg.has_table("fluid4")) {
+    f.phase_names.push_back(fmt::format("rho {:g}", cfg.get_float("fluid.density")));
+    for (int k = 2; k <= 4; ++k) {
+      const std::string t = "fluid" + std::to_string(k);
+      if (!cfg.has_table(t)) break;
+      f.phase_names.push_back(fmt::format("rho {:g}", cfg.get_float(t + ".density")));
+    }
+  }
   // The description reads better in a figure than the file name; fall back to the name.
   f.title = cfg.get_string("case.description").empty() ? cfg.get_string("case.name")
                                                        : cfg.get_string("case.description");

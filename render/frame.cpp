@@ -455,7 +455,10 @@ struct FrameRenderer::Impl {
       swatch->SetMapper(mapper);
       swatch->GetProperty()->SetColor(rgb);
       auto label = vtkSmartPointer<vtkTextActor>::New();
-      label->SetInput(("phase " + std::to_string(k)).c_str());
+      const std::string name = static_cast<std::size_t>(k) < opt.phase_names.size()
+                                   ? opt.phase_names[static_cast<std::size_t>(k)]
+                                   : "phase " + std::to_string(k);
+      label->SetInput(name.c_str());
       style_text(label->GetTextProperty(), fs);
       label->GetTextProperty()->SetVerticalJustificationToCentered();
       label->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();

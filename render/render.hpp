@@ -47,14 +47,15 @@ struct FrameOptions {
   double velocity_scale = 0.0;  // U for arrow lengths and psi levels (0: max particle speed);
                                 // psi levels are Ghia's values times U * (longest box side)
   int glyph_count = 16;         // arrows along the longest side of the domain
-  int streamline_seeds = 8;     // seed grid along the longest side (both directions traced)
-  int grid_nodes = 0;           // interpolation grid nodes along the longest side
-                                // (0: one per mean particle spacing, clamped to 64..201)
-  bool axes = true;             // x/y axes with tick labels around the domain
-  double point_scale = 0.0;     // splat diameter in units of the mean particle spacing
-                                // (0: 0.95 when a spacing is >= 8 pixels and no lines are
-                                // drawn over the particles, so particles read as particles;
-                                // else 1.5, so the set reads as a field under the lines)
+  std::vector<std::string> phase_names;  // legend labels by phase index ("phase k" beyond them)
+  int streamline_seeds = 8;  // seed grid along the longest side (both directions traced)
+  int grid_nodes = 0;        // interpolation grid nodes along the longest side
+                             // (0: one per mean particle spacing, clamped to 64..201)
+  bool axes = true;          // x/y axes with tick labels around the domain
+  double point_scale = 0.0;  // splat diameter in units of the mean particle spacing
+                             // (0: 0.95 when a spacing is >= 8 pixels and no lines are
+                             // drawn over the particles, so particles read as particles;
+                             // else 1.5, so the set reads as a field under the lines)
 };
 
 // Where the time of the last frame went (seconds), for benchmarks and the progress log.
