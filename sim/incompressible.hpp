@@ -96,7 +96,8 @@ class IncompressibleCorrector {
           ps.u[a] -= mesh_.gradient(psi_, ps.r[a]);  // eq. (3.3)
       }
     }
-    for (std::size_t a = 0; a < n; ++a) ps.p[a] = pressure_[a];
+    // The physical pressure: dP1 plus the hydrostatic part taken out of the momentum equation.
+    for (std::size_t a = 0; a < n; ++a) ps.p[a] = pressure_[a] + s_.hydrostatic_pressure(ps.r[a]);
   }
 
   // Density correction, eq. (3.12): called with ps_.r = r~ = r^n + dt U^{n+1}; moves the particles

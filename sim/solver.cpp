@@ -187,9 +187,37 @@ void Solver<D>::compute_accelerations() {
                                       eta2, params_.scheme == Scheme::Wcsph});
   if (params_.body_force_field) {
     for (std::size_t a = 0; a < n; ++a) acc_[a] += params_.body_force_field(ps_.r[a], time_);
+  } else if (corrector_ && !multiphase_) {
+    // Incompressible single-fluid schemes: along a bounded axis a constant g is balanced by the
+    // hydrostatic pressure rho0 g.x, a gauge of the pressure (p = p' + rho0 g.x), so the particles
+    // need not feel it and the projection solves for p'. Without this the projection has to hold
+    // the whole weight of the fluid at every step, and at a wall it stops the first rows only in
+    // part: they press into the wall at about g dt. Along a periodic axis g is a real drive
+    // (Poiseuille) and stays. The output adds rho0 g.x back (hydrostatic_pressure).
+    // Not with several fluids: there the remaining buoyancy g (1 - rho_ref / rho_a) jumps at the
+    // interface and so would the projection's correction, which is interpolated to the particles;
+    // with the whole g the correction (1/rho) grad p = g is continuous in equilibrium. (Measured on
+    // the Rayleigh-Taylor test at 40 x 40: the growth rate came closer to theory, 1.253 against
+    // 1.213 for 1.263, but the mixing fraction rose from 0.001 to 0.036.)
+    const Vec<D> g_rest = params_.gravity - bounded_gravity();
+    for (std::size_t a = 0; a < n; ++a) acc_[a] += g_rest;
   } else {
     for (std::size_t a = 0; a < n; ++a) acc_[a] += params_.gravity;
   }
+}
+
+template <int D>
+Vec<D> Solver<D>::bounded_gravity() const {
+  if (!corrector_ || multiphase_ || params_.body_force_field) return Vec<D>::Zero();
+  Vec<D> g = params_.gravity;
+  for (int k = 0; k < D; ++k)
+    if (params_.sides[k][0].kind == SideKind::Periodic) g[k] = 0.0;
+  return g;
+}
+
+template <int D>
+double Solver<D>::hydrostatic_pressure(const Vec<D>& x) const {
+  return params_.rho0 * bounded_gravity().dot(x - params_.domain.lo);
 }
 
 template <int D>

@@ -220,6 +220,10 @@ class Solver {
   // new ones in the inlet zones.
   void setup_open_boundaries(bool fresh_run);
   void classify_zones();
+  // Incompressible single-fluid schemes: the part of a constant g along bounded axes, balanced by
+  // the hydrostatic pressure rho0 g.(x - lo), which the output pressure includes (zero otherwise).
+  Vec<D> bounded_gravity() const;
+  double hydrostatic_pressure(const Vec<D>& x) const;
   void reorder_by_cell();
   int open_side_of(const Vec<D>& x) const;  // index in open_sides_ of the zone holding x, or -1
   void set_zone_velocities(bool inlets, bool outlets);
