@@ -49,29 +49,6 @@ void warn(const std::string& msg) {
   fmt::print(stderr, "sph: warning: {}\n", msg);
 }
 
-std::string slurp(const fs::path& f) {
-  std::ifstream in(f, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-std::map<std::string, double> read_key_values(const fs::path& file) {
-  std::map<std::string, double> m;
-  std::ifstream in(file);
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    const auto comma = line.find(',');
-    if (comma == std::string::npos) continue;
-    const std::string v = line.substr(comma + 1);
-    char* end = nullptr;
-    const double x = std::strtod(v.c_str(), &end);
-    if (end != v.c_str()) m[line.substr(0, comma)] = x;
-  }
-  return m;
-}
-
 std::string num(double v, int digits = 4) {
   return std::isfinite(v) ? fmt::format("{:.{}g}", v, digits) : std::string("–");
 }
@@ -147,12 +124,12 @@ class Paper {
       return runs_.emplace(spec.name, r).first->second;
     }
     const bool done = fs::exists(r.dir / "summary.csv") && fs::exists(r.dir / "case.toml") &&
-                      slurp(r.dir / "case.toml") == resolved;
+                      io::read_text(r.dir / "case.toml") == resolved;
     if (done && !o_.rerun) {
       r.reused = true;
       r.code = kOk;
       r.status = "ok";
-      r.summary = read_key_values(r.dir / "summary.csv");
+      r.summary = io::read_summary(r.dir / "summary.csv");
       r.wall = r.summary.count("wall_seconds") ? r.summary["wall_seconds"] : kNaN;
     } else {
       for (const char* f : {"summary.csv", "diagnostics.csv", "blowup_particles.csv"})
@@ -173,7 +150,7 @@ class Paper {
                  : r.code == kInterrupted ? "interrupted"
                                           : "error";
       if (r.code == kInterrupted) interrupted_ = true;
-      if (r.code == kOk) r.summary = read_key_values(r.dir / "summary.csv");
+      if (r.code == kOk) r.summary = io::read_summary(r.dir / "summary.csv");
     }
     if (r.summary.count("steps")) r.steps = static_cast<long>(r.summary["steps"]);
     if (r.summary.count("particles")) r.particles = static_cast<long>(r.summary["particles"]);

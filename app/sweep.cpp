@@ -62,30 +62,6 @@ long case_particle_count(const io::Config& cfg) { return scene_facts(cfg).partic
 
 namespace {
 
-std::string slurp(const fs::path& f) {
-  std::ifstream in(f, std::ios::binary);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// summary.csv as key -> value (empty when the file is missing).
-std::map<std::string, double> read_summary(const fs::path& file) {
-  std::map<std::string, double> m;
-  std::ifstream in(file);
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    const auto comma = line.find(',');
-    if (comma == std::string::npos) continue;
-    char* end = nullptr;
-    const std::string v = line.substr(comma + 1);
-    const double x = std::strtod(v.c_str(), &end);
-    if (end != v.c_str()) m[line.substr(0, comma)] = x;
-  }
-  return m;
-}
-
 // Fills status, steps, dt, figures ... of a finished run from what it wrote.
 void collect(SweepRow& r, const fs::path& dir, int code) {
   r.exit_code = code;
@@ -111,7 +87,7 @@ void collect(SweepRow& r, const fs::path& dir, int code) {
     // no diagnostics (refused before the first step): leave the defaults
   }
   if (code == kOk) {
-    auto s = read_summary(dir / "summary.csv");
+    auto s = io::read_summary(dir / "summary.csv");
     if (s.count("steps")) r.steps = static_cast<long>(s["steps"]);
     if (s.count("simulated_time")) r.time_reached = s["simulated_time"];
     if (s.count("particles")) r.particles = static_cast<long>(s["particles"]);
@@ -347,10 +323,10 @@ int sweep(const SweepOptions& o) {
       SweepRow& r = rows[i];
       const fs::path dir = out / r.point.name;
       if (o.resume && fs::exists(dir / "summary.csv") && fs::exists(dir / "case.toml") &&
-          slurp(dir / "case.toml") == resolved[i]) {
+          io::read_text(dir / "case.toml") == resolved[i]) {
         // Finished earlier with the same case: its own wall time (summary.csv) stands.
         std::lock_guard<std::mutex> lock(mu);
-        r.wall_seconds = read_summary(dir / "summary.csv")["wall_seconds"];
+        r.wall_seconds = io::read_summary(dir / "summary.csv")["wall_seconds"];
         collect(r, dir, kOk);
         ++done;
         write_table();

@@ -212,6 +212,29 @@ int CsvTable::column(const std::string& name) const {
   return -1;
 }
 
+std::map<std::string, double> read_summary(const std::filesystem::path& file) {
+  std::map<std::string, double> m;
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);  // the header
+  while (std::getline(in, line)) {
+    const auto comma = line.find(',');
+    if (comma == std::string::npos) continue;
+    const std::string v = line.substr(comma + 1);
+    char* end = nullptr;
+    const double x = std::strtod(v.c_str(), &end);
+    if (end != v.c_str()) m[line.substr(0, comma)] = x;
+  }
+  return m;
+}
+
+std::string read_text(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 CsvTable read_csv(const std::filesystem::path& file) {
   std::ifstream in(file);
   if (!in) throw IoError(fmt::format("cannot read '{}': {}", file.string(), reason(errno)));

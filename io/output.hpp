@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -80,6 +81,13 @@ struct CsvTable {
   int column(const std::string& name) const;  // -1 if absent
 };
 CsvTable read_csv(const std::filesystem::path& file);
+
+// A run's summary.csv (`key,value` lines after a header) as key -> value; lines whose value is not
+// a number are left out, a missing file gives an empty map.
+std::map<std::string, double> read_summary(const std::filesystem::path& file);
+
+// A whole file as text; "" when it cannot be read (for comparing a saved case with a resolved one).
+std::string read_text(const std::filesystem::path& file);
 
 // A CSV file that grows a line at a time during a run (diagnostics.csv). Each line is written
 // whole and flushed, so a killed run leaves only complete lines. The header is written at open

@@ -85,18 +85,9 @@ inline pid_t spawn_sph(const std::vector<std::string>& args, const std::filesyst
   return pid;
 }
 
-// summary.csv as a map key -> value.
+// The summary.csv of the run in `out` as a map key -> value.
 inline std::map<std::string, double> read_summary(const std::filesystem::path& out) {
-  std::map<std::string, double> m;
-  std::ifstream in(out / "summary.csv");
-  std::string line;
-  std::getline(in, line);
-  while (std::getline(in, line)) {
-    const auto comma = line.find(',');
-    if (comma == std::string::npos) continue;
-    m[line.substr(0, comma)] = std::stod(line.substr(comma + 1));
-  }
-  return m;
+  return io::read_summary(out / "summary.csv");
 }
 
 }  // namespace sph::testing
