@@ -56,6 +56,7 @@ class IncompressibleCorrector {
       density_->set_constant_coefficient(1.0);
     }
     rho_n_.assign(mesh_.size(), multiphase_ ? 1.0 : s.params_.rho0);
+    find_open_faces();
   }
 
   const AuxMesh<D>& mesh() const { return mesh_; }
@@ -96,8 +97,11 @@ class IncompressibleCorrector {
           ps.u[a] -= mesh_.gradient(psi_, ps.r[a]);  // eq. (3.3)
       }
     }
-    // The physical pressure: dP1 plus the hydrostatic part taken out of the momentum equation.
-    for (std::size_t a = 0; a < n; ++a) ps.p[a] = pressure_[a] + s_.hydrostatic_pressure(ps.r[a]);
+    // The physical pressure: dP1 plus the hydrostatic part rho0 g.(x - lo) taken out of the
+    // momentum equation (Solver::bounded_gravity; zero unless single-fluid with a constant g).
+    const Vec<D> rho_g = s_.params_.rho0 * s_.bounded_gravity();
+    const Vec<D>& lo = s_.params_.domain.lo;
+    for (std::size_t a = 0; a < n; ++a) ps.p[a] = pressure_[a] + rho_g.dot(ps.r[a] - lo);
   }
 
   // Density correction, eq. (3.12): called with ps_.r = r~ = r^n + dt U^{n+1}; moves the particles
@@ -198,48 +202,56 @@ class IncompressibleCorrector {
   // to the cells along the inlet faces, making sum q V = F_out(U*) - F_in: the discrete form of
   // the inlet's inhomogeneous Neumann condition d psi/dn = (U* - U_in).n.
   void balance_inflow(std::vector<double>& q) {
+    if (inlet_cells_.empty()) return;
     const auto& p = s_.params_;
-    double f_in = 0, f_out = 0;
-    std::vector<std::size_t> inlet_cells;
-    for (const auto& o : s_.open_sides_) {
-      const int k = o.axis;
-      const double face = o.side ? p.domain.hi[k] : p.domain.lo[k];
-      const double area = mesh_.cell_volume() / mesh_.spacing(k);
-      const double outward = o.side ? 1.0 : -1.0;
-      for (std::size_t c = 0; c < mesh_.size(); ++c) {
-        if (mesh_.ijk(c)[k] != (o.side ? mesh_.cells(k) - 1 : 0)) continue;
-        Vec<D> x = mesh_.centre(c);
-        x[k] = face;
-        if (o.inlet) {
-          const auto& side = p.sides[k][o.side];
-          const Vec<D> u = side.profile ? side.profile(x, s_.time_) : side.velocity;
-          f_in -= outward * u[k] * area;
-          inlet_cells.push_back(c);
-        } else {
-          const Vec<D> u = shepard_velocity(x);
-          f_out += outward * u[k] * area;
-        }
-      }
+    double f_in = 0;
+    for (const auto& f : inlet_faces_) {
+      const auto& side = p.sides[f.axis][f.side];
+      const Vec<D> u = side.profile ? side.profile(f.x, s_.time_) : side.velocity;
+      f_in -= f.outward * u[f.axis] * f.area;
     }
-    if (inlet_cells.empty()) return;
+    double f_out = 0;
+    outlet_u_ = s_.interpolate_velocity(outlet_points_);
+    for (std::size_t i = 0; i < outlet_faces_.size(); ++i) {
+      const auto& f = outlet_faces_[i];
+      f_out += f.outward * outlet_u_[i][f.axis] * f.area;
+    }
     double sum = 0;
     for (double v : q) sum += v;
     sum *= mesh_.cell_volume();
     const double add =
-        (f_out - f_in - sum) / (static_cast<double>(inlet_cells.size()) * mesh_.cell_volume());
-    for (std::size_t c : inlet_cells) q[c] += add;
+        (f_out - f_in - sum) / (static_cast<double>(inlet_cells_.size()) * mesh_.cell_volume());
+    for (std::size_t c : inlet_cells_) q[c] += add;
   }
 
-  Vec<D> shepard_velocity(const Vec<D>& x) const {
-    Vec<D> num = Vec<D>::Zero();
-    double den = 0;
-    s_.cells_.for_each_near(s_.ext_r_, x, s_.kernel_.support(),
-                            [&](int b, const Vec<D>&, double r) {
-                              const double vw = s_.ext_m_[b] / s_.ext_rho_[b] * s_.kernel_.value(r);
-                              num += vw * s_.ext_u_[b];
-                              den += vw;
-                            });
-    return den > 0 ? Vec<D>(num / den) : Vec<D>::Zero();
+  // The mesh faces on the open sides (fixed for the run): where balance_inflow samples the flux.
+  struct OpenFace {
+    int axis = 0, side = 0;
+    double outward = 1.0, area = 0.0;
+    Vec<D> x = Vec<D>::Zero();  // the face centre
+  };
+  void find_open_faces() {
+    const auto& p = s_.params_;
+    for (const auto& o : s_.open_sides_) {
+      const int k = o.axis;
+      for (std::size_t c = 0; c < mesh_.size(); ++c) {
+        if (mesh_.ijk(c)[k] != (o.side ? mesh_.cells(k) - 1 : 0)) continue;
+        OpenFace f;
+        f.axis = k;
+        f.side = o.side;
+        f.outward = o.side ? 1.0 : -1.0;
+        f.area = mesh_.cell_volume() / mesh_.spacing(k);
+        f.x = mesh_.centre(c);
+        f.x[k] = o.side ? p.domain.hi[k] : p.domain.lo[k];
+        if (o.inlet) {
+          inlet_faces_.push_back(f);
+          inlet_cells_.push_back(c);
+        } else {
+          outlet_faces_.push_back(f);
+          outlet_points_.push_back(f.x);
+        }
+      }
+    }
   }
 
   // Several fluids: sum_b (m_b / rho0_b) W(x_c - r_b), the particles' reference volume per unit
@@ -296,6 +308,9 @@ class IncompressibleCorrector {
   bool multiphase_ = false;
   std::vector<double> rho_n_, rho_tilde_, rhs_, beta_, phi_, psi_, pressure_;
   std::vector<Vec<D>> u_div_;
+  std::vector<OpenFace> inlet_faces_, outlet_faces_;
+  std::vector<std::size_t> inlet_cells_;
+  std::vector<Vec<D>> outlet_points_, outlet_u_;
 };
 
 }  // namespace sph

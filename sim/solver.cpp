@@ -193,7 +193,7 @@ void Solver<D>::compute_accelerations() {
     // need not feel it and the projection solves for p'. Without this the projection has to hold
     // the whole weight of the fluid at every step, and at a wall it stops the first rows only in
     // part: they press into the wall at about g dt. Along a periodic axis g is a real drive
-    // (Poiseuille) and stays. The output adds rho0 g.x back (hydrostatic_pressure).
+    // (Poiseuille) and stays. The output adds rho0 g.x back (IncompressibleCorrector::project).
     // Not with several fluids: there the remaining buoyancy g (1 - rho_ref / rho_a) jumps at the
     // interface and so would the projection's correction, which is interpolated to the particles;
     // with the whole g the correction (1/rho) grad p = g is continuous in equilibrium. (Measured on
@@ -213,11 +213,6 @@ Vec<D> Solver<D>::bounded_gravity() const {
   for (int k = 0; k < D; ++k)
     if (params_.sides[k][0].kind == SideKind::Periodic) g[k] = 0.0;
   return g;
-}
-
-template <int D>
-double Solver<D>::hydrostatic_pressure(const Vec<D>& x) const {
-  return params_.rho0 * bounded_gravity().dot(x - params_.domain.lo);
 }
 
 template <int D>
@@ -701,7 +696,8 @@ template <int D>
 void Solver<D>::update_open_boundaries(double dt) {
   const std::size_t n = ps_.size();
   // Mass crossing the faces during the step.
-  std::vector<char> keep(n, 1);
+  auto& keep = keep_;
+  keep.assign(n, 1);
   for (std::size_t a = 0; a < n; ++a) {
     const int now = open_side_of(ps_.r[a]), before = zone_[a];
     if (now != before) {

@@ -223,7 +223,6 @@ class Solver {
   // Incompressible single-fluid schemes: the part of a constant g along bounded axes, balanced by
   // the hydrostatic pressure rho0 g.(x - lo), which the output pressure includes (zero otherwise).
   Vec<D> bounded_gravity() const;
-  double hydrostatic_pressure(const Vec<D>& x) const;
   void reorder_by_cell();
   int open_side_of(const Vec<D>& x) const;  // index in open_sides_ of the zone holding x, or -1
   void set_zone_velocities(bool inlets, bool outlets);
@@ -288,6 +287,7 @@ class Solver {
   std::vector<OpenSide> open_sides_;
   // Per particle at the start of the step: the open side whose zone holds it, -1 in the fluid.
   std::vector<std::int8_t> zone_;
+  std::vector<char> keep_;  // update_open_boundaries: which particles stay
   std::vector<double> slot_volume_;
   double mass_in_ = 0.0, mass_out_ = 0.0;
   std::int64_t next_id_ = 0;
