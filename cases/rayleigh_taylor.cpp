@@ -51,7 +51,7 @@ class RayleighTaylor final : public Analysis<2> {
     columns_ = std::max(4, static_cast<int>(std::lround(width_ / sc.spacing)));
     // The initial perturbation's wavenumber: the cosine mode on the width with the largest
     // projection of the initial interface heights.
-    const auto h0 = heights(sc.particles);
+    const auto h0 = heights(sc.particles, cells(sc.particles));
     double best = -1;
     for (int m = 1; m <= columns_ / 2; ++m) {
       double c = 0;
@@ -69,14 +69,15 @@ class RayleighTaylor final : public Analysis<2> {
 
   void on_output(Solver<2>& s) override {
     const auto& ps = s.particles();
-    const auto h = heights(ps);
+    const CellList<2> cl = cells(ps);  // one neighbour search for both measures
+    const auto h = heights(ps, cl);
     const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
     Row r;
     r.t = s.time();
     r.bubble = *hi;
     r.spike = *lo;
     r.amplitude = 0.5 * (*hi - *lo);
-    r.mixing = mixing_fraction(ps, s.params().h);
+    r.mixing = mixing_fraction(ps, cl);
     for (std::size_t a = 0; a < ps.size(); ++a) {
       const int light = ps.phase[a] != heavy_ ? 0 : 1;
       r.mass[light] += ps.m[a];
@@ -185,11 +186,16 @@ class RayleighTaylor final : public Analysis<2> {
     double mass[2] = {0, 0}, volume[2] = {0, 0};  // [0] light, [1] heavy
   };
 
-  std::vector<double> heights(const Particles<2>& ps) const {
-    const auto& d = sc_.params.domain;
-    const CubicSpline<2> w(sc_.params.h);
+  // Particles binned for searches within the kernel support.
+  CellList<2> cells(const Particles<2>& ps) const {
     CellList<2> cl;
-    cl.build(ps.r, d, w.support());
+    cl.build(ps.r, sc_.params.domain, w_.support());
+    return cl;
+  }
+
+  std::vector<double> heights(const Particles<2>& ps, const CellList<2>& cl) const {
+    const auto& d = sc_.params.domain;
+    const CubicSpline<2>& w = w_;
     auto share = [&](const Vec<2>& x) {
       double num = 0, den = 0;
       cl.for_each_near(ps.r, x, w.support(), [&](int b, const Vec<2>&, double r) {
@@ -223,12 +229,10 @@ class RayleighTaylor final : public Analysis<2> {
     return h;
   }
 
-  double mixing_fraction(const Particles<2>& ps, double h) const {
+  double mixing_fraction(const Particles<2>& ps, const CellList<2>& cl) const {
     const std::size_t n = ps.size();
-    const CubicSpline<2> w(h);
+    const CubicSpline<2>& w = w_;
     std::vector<double> all(n, w.value(0.0)), other(n, 0.0);
-    CellList<2> cl;
-    cl.build(ps.r, sc_.params.domain, w.support());
     cl.for_each_pair(ps.r, n, w.support(), [&](int a, int b, const Vec<2>&, double r) {
       const double wab = w.value(r);
       all[a] += wab;
@@ -244,6 +248,7 @@ class RayleighTaylor final : public Analysis<2> {
   }
 
   Scene<2> sc_;
+  CubicSpline<2> w_{sc_.params.h};  // the solver's kernel
   int heavy_ = 1, columns_ = 4;
   double atwood_ = 0, g_ = 0, nu_ = 0, width_ = 1, k_ = 0, sigma_ = 0;
   std::vector<Row> rows_;
