@@ -21,6 +21,8 @@
 // conjugate gradients preconditioned with mean(beta) M1 (PreconditionedCG).
 #include "aux_mesh.hpp"
 
+#include "ldl_solve.hpp"
+
 #include <cholmod.h>
 
 #include <algorithm>
@@ -270,6 +272,7 @@ struct PoissonSolver<D>::Impl {
   cholmod_dense* X = nullptr;      // solution, reused by cholmod_solve2
   cholmod_dense* Y = nullptr;      // cholmod_solve2 workspaces
   cholmod_dense* E = nullptr;
+  LdlSolve ldl1, ldlv;  // the back-substitutions with L1 and Lv on both cores (ldl_solve.hpp)
 
   Mode mode = Mode::None;
   double beta_const = 1.0;  // Constant: M = beta_const M1
@@ -333,6 +336,8 @@ struct PoissonSolver<D>::Impl {
     c.postorder = 1;
     build_pattern();
     B = cholmod_zeros(m, 1, CHOLMOD_REAL, &c);
+    check("cholmod_zeros");
+    X = cholmod_zeros(m, 1, CHOLMOD_REAL, &c);
     check("cholmod_zeros");
   }
 
@@ -478,6 +483,21 @@ struct PoissonSolver<D>::Impl {
     cholmod_factorize(A, L1, &c);
     check("cholmod_factorize");
     ++n_numeric;
+    take_factor(L1, ldl1, true);
+  }
+
+  // Copies a simplicial L D L^T factor into `ldl` (the pattern too when `pattern`); a supernodal
+  // or L L^T factor (Factorisation::Supernodal or Auto) stays with cholmod_solve2.
+  static void take_factor(const cholmod_factor* L, LdlSolve& ldl, bool pattern) {
+    if (L->is_super || L->is_ll || L->itype != CHOLMOD_INT || L->xtype != CHOLMOD_REAL) return;
+    const auto* p = static_cast<const std::int32_t*>(L->p);
+    const auto* x = static_cast<const double*>(L->x);
+    const auto* nz = static_cast<const std::int32_t*>(L->nz);
+    if (pattern || ldl.empty())
+      ldl.assign(static_cast<std::int32_t>(L->n), p, static_cast<const std::int32_t*>(L->i), x, nz,
+                 static_cast<const std::int32_t*>(L->Perm));
+    else
+      ldl.update_values(p, x, nz);
   }
 
   void refactor_variable() {
@@ -491,10 +511,16 @@ struct PoissonSolver<D>::Impl {
     cholmod_factorize(A, Lv, &c);  // numeric only: Lv carries the symbolic analysis
     check("cholmod_factorize");
     ++n_numeric;
+    take_factor(Lv, ldlv, false);
   }
 
   // X = L^{-T} L^{-1} B with the workspaces reused (no allocation after the first call).
   void back_substitute(cholmod_factor* L) {
+    LdlSolve& ldl = L == L1 ? ldl1 : ldlv;
+    if (!ldl.empty()) {
+      ldl.solve({static_cast<const double*>(B->x), m}, {static_cast<double*>(X->x), m});
+      return;
+    }
     cholmod_solve2(CHOLMOD_A, L, B, nullptr, &X, nullptr, &Y, &E, &c);
     check("cholmod_solve2");
   }
