@@ -71,57 +71,50 @@ class CellList {
   // of the two is real (index < n_real); a is always a real particle, rab = x_a - x_b, r = |rab|.
   // f is called from several OpenMP threads at once, never for two pairs sharing a particle at the
   // same time; it may write to the entries of a and b only.
+  //
+  // Cells are processed row by row along the last axis. A row's cells meet only their own row and
+  // the next one (the half stencil points forward along the last axis), so the even rows can run
+  // concurrently, then the odd rows: no particle is written by two threads at once, and each
+  // particle receives its contributions in the same order whatever the number of threads, so the
+  // sums are bit-identical for any thread count.
   template <class F>
   void for_each_pair(const std::vector<Vec<D>>& x, std::size_t n_real, double cutoff, F&& f) const {
-    const double cut2 = cutoff * cutoff;
-    const auto stencil = half_stencil();
-    auto visit = [&](std::int32_t i, std::int32_t j) {
-      const bool ri = static_cast<std::size_t>(i) < n_real;
-      const bool rj = static_cast<std::size_t>(j) < n_real;
-      if (!ri && !rj) return;
-      if (!ri) std::swap(i, j);
-      const Vec<D> rab = x[i] - x[j];
-      const double r2 = rab.squaredNorm();
-      if (r2 >= cut2) return;
-      f(i, j, rab, std::sqrt(r2));
-    };
-    // Cells are processed row by row along the last axis. A row's cells meet only their own row
-    // and the next one (the half stencil points forward along the last axis), so the even rows can
-    // run concurrently, then the odd rows: no particle is written by two threads at once, and each
-    // particle receives its contributions in the same order whatever the number of threads, so the
-    // sums are bit-identical for any thread count.
-    const std::size_t ncell = cells();
     const int rows = dims_[D - 1];
-    const std::size_t per_row = ncell / static_cast<std::size_t>(rows);
     for (int phase = 0; phase < 2; ++phase) {
 #pragma omp parallel for schedule(dynamic, 1) if (n_real >= kParallelThreshold)
-      for (int row = phase; row < rows; row += 2) {
-        const std::size_t c_end = (static_cast<std::size_t>(row) + 1) * per_row;
-        for (std::size_t c = static_cast<std::size_t>(row) * per_row; c < c_end; ++c) {
-          const std::int32_t b0 = start_[c], b1 = start_[c + 1];
-          if (b0 == b1) continue;
-          for (std::int32_t p = b0; p < b1; ++p)
-            for (std::int32_t q = p + 1; q < b1; ++q) visit(order_[p], order_[q]);
-          const auto ijk = unflatten(c);
-          for (const auto& off : stencil) {
-            std::int32_t nc = 0, stride = 1;
-            bool inside = true;
-            for (int k = 0; k < D; ++k) {
-              const int v = ijk[k] + off[k];
-              if (v < 0 || v >= dims_[k]) {
-                inside = false;
-                break;
-              }
-              nc += v * stride;
-              stride *= dims_[k];
-            }
-            if (!inside) continue;
-            const std::int32_t e0 = start_[nc], e1 = start_[nc + 1];
-            for (std::int32_t p = b0; p < b1; ++p)
-              for (std::int32_t q = e0; q < e1; ++q) visit(order_[p], order_[q]);
-          }
+      for (int row = phase; row < rows; row += 2) scan_row(x, n_real, cutoff, row, f);
+    }
+  }
+
+  // The pairs of for_each_pair, found once: list_pairs stores them (with r) per row, in the order
+  // for_each_pair visits them, and for_each_listed_pair replays them with the same arguments and
+  // the same threading. The loops that share one neighbourhood (the density sum, the forces, the
+  // divergence diagnostic) then pay for the cell search and its unpredictable distance tests once.
+  void list_pairs(const std::vector<Vec<D>>& x, std::size_t n_real, double cutoff) {
+    const int rows = dims_[D - 1];
+    row_pairs_.resize(static_cast<std::size_t>(rows));
+#pragma omp parallel for schedule(dynamic, 1) if (n_real >= kParallelThreshold)
+    for (int row = 0; row < rows; ++row) {
+      auto& list = row_pairs_[static_cast<std::size_t>(row)];
+      list.clear();  // keeps its capacity: no allocation once the lists have grown
+      scan_row(x, n_real, cutoff, row,
+               [&](std::int32_t a, std::int32_t b, const Vec<D>&, double r) {
+                 list.push_back({a, b, r});
+               });
+    }
+    listed_real_ = n_real;
+  }
+
+  template <class F>
+  void for_each_listed_pair(const std::vector<Vec<D>>& x, F&& f) const {
+    const int rows = static_cast<int>(row_pairs_.size());
+    for (int phase = 0; phase < 2; ++phase) {
+#pragma omp parallel for schedule(dynamic, 1) if (listed_real_ >= kParallelThreshold)
+      for (int row = phase; row < rows; row += 2)
+        for (const auto& pr : row_pairs_[static_cast<std::size_t>(row)]) {
+          const Vec<D> rab = x[pr.a] - x[pr.b];
+          f(pr.a, pr.b, rab, pr.r);
         }
-      }
     }
   }
 
@@ -162,6 +155,56 @@ class CellList {
   }
 
  private:
+  struct Pair {
+    std::int32_t a, b;
+    double r;
+  };
+
+  // The pairs of one row of cells (along the last axis) in for_each_pair's order: each cell's own
+  // pairs, then its pairs with the half stencil's cells.
+  template <class F>
+  void scan_row(const std::vector<Vec<D>>& x, std::size_t n_real, double cutoff, int row,
+                F&& f) const {
+    const double cut2 = cutoff * cutoff;
+    const auto& stencil = half_stencil_;
+    auto visit = [&](std::int32_t i, std::int32_t j) {
+      const bool ri = static_cast<std::size_t>(i) < n_real;
+      const bool rj = static_cast<std::size_t>(j) < n_real;
+      if (!ri && !rj) return;
+      if (!ri) std::swap(i, j);
+      const Vec<D> rab = x[i] - x[j];
+      const double r2 = rab.squaredNorm();
+      if (r2 >= cut2) return;
+      f(i, j, rab, std::sqrt(r2));
+    };
+    const std::size_t per_row = cells() / static_cast<std::size_t>(dims_[D - 1]);
+    const std::size_t c_end = (static_cast<std::size_t>(row) + 1) * per_row;
+    for (std::size_t c = static_cast<std::size_t>(row) * per_row; c < c_end; ++c) {
+      const std::int32_t b0 = start_[c], b1 = start_[c + 1];
+      if (b0 == b1) continue;
+      for (std::int32_t p = b0; p < b1; ++p)
+        for (std::int32_t q = p + 1; q < b1; ++q) visit(order_[p], order_[q]);
+      const auto ijk = unflatten(c);
+      for (const auto& off : stencil) {
+        std::int32_t nc = 0, stride = 1;
+        bool inside = true;
+        for (int k = 0; k < D; ++k) {
+          const int v = ijk[k] + off[k];
+          if (v < 0 || v >= dims_[k]) {
+            inside = false;
+            break;
+          }
+          nc += v * stride;
+          stride *= dims_[k];
+        }
+        if (!inside) continue;
+        const std::int32_t e0 = start_[nc], e1 = start_[nc + 1];
+        for (std::int32_t p = b0; p < b1; ++p)
+          for (std::int32_t q = e0; q < e1; ++q) visit(order_[p], order_[q]);
+      }
+    }
+  }
+
   std::array<int, D> unflatten(std::size_t c) const {
     std::array<int, D> ijk;
     for (int k = 0; k < D; ++k) {
@@ -195,6 +238,9 @@ class CellList {
     return out;
   }
 
+  std::vector<std::array<int, D>> half_stencil_ = half_stencil();
+  std::vector<std::vector<Pair>> row_pairs_;  // list_pairs: per row of cells
+  std::size_t listed_real_ = 0;
   Box<D> bounds_;
   std::array<int, D> dims_{};
   std::array<double, D> inv_size_{};

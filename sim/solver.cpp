@@ -122,6 +122,17 @@ void Solver<D>::build_neighbourhood() {
 }
 
 template <int D>
+template <class F>
+void Solver<D>::for_each_pair(F&& f) {
+  if (pairs_version_ != neighbourhood_version_) {
+    PartTimer timer(timings_, StepPart::Neighbourhood);
+    cells_.list_pairs(ext_r_, ps_.size(), kernel_.support());
+    pairs_version_ = neighbourhood_version_;
+  }
+  cells_.for_each_listed_pair(ext_r_, std::forward<F>(f));
+}
+
+template <int D>
 void Solver<D>::refresh_ghost_velocities() {
   const std::size_t n = ps_.size();
   std::copy(ps_.u.begin(), ps_.u.end(), ext_u_.begin());
@@ -144,7 +155,7 @@ void Solver<D>::compute_density() {
   const std::size_t n = ps_.size();
   const bool nd = params_.number_density;
   sum_.assign(n, 0.0);
-  cells_.for_each_pair(ext_r_, n, kernel_.support(), DensitySum<D>{kernel_, ext_m_, sum_, n, nd});
+  for_each_pair(DensitySum<D>{kernel_, ext_m_, sum_, n, nd});
   const double w0 = kernel_.value(0.0);
   for (std::size_t a = 0; a < n; ++a)
     ps_.rho[a] = nd ? ps_.m[a] * (sum_[a] + w0) : sum_[a] + ps_.m[a] * w0;
@@ -186,9 +197,8 @@ void Solver<D>::compute_accelerations() {
   const std::size_t n = ps_.size();
   acc_.assign(n, Vec<D>::Zero());
   const double eta2 = params_.eta2_factor * params_.h * params_.h;
-  cells_.for_each_pair(ext_r_, n, kernel_.support(),
-                       MomentumSum<D>{kernel_, ext_u_, ext_m_, ext_rho_, ext_p_, ext_mu_, acc_, n,
-                                      eta2, params_.scheme == Scheme::Wcsph});
+  for_each_pair(MomentumSum<D>{kernel_, ext_u_, ext_m_, ext_rho_, ext_p_, ext_mu_, acc_, n, eta2,
+                               params_.scheme == Scheme::Wcsph});
   if (params_.body_force_field) {
     for (std::size_t a = 0; a < n; ++a) acc_[a] += params_.body_force_field(ps_.r[a], time_);
   } else if (corrector_ && !multiphase_) {
@@ -490,12 +500,11 @@ double Solver<D>::divergence_rms() {
   const std::size_t n = ps_.size();
   div_.assign(n, 0.0);
   impermeable_velocities(u_work_);
-  cells_.for_each_pair(ext_r_, n, kernel_.support(),
-                       [&](int a, int b, const Vec<D>& rab, double r) {
-                         const double s = -(u_work_[a] - u_work_[b]).dot(kernel_.gradient(rab, r));
-                         div_[a] += ext_m_[b] * s;
-                         if (static_cast<std::size_t>(b) < n) div_[b] += ext_m_[a] * s;
-                       });
+  for_each_pair([&](int a, int b, const Vec<D>& rab, double r) {
+    const double s = -(u_work_[a] - u_work_[b]).dot(kernel_.gradient(rab, r));
+    div_[a] += ext_m_[b] * s;
+    if (static_cast<std::size_t>(b) < n) div_[b] += ext_m_[a] * s;
+  });
   double dsum = 0;
   for (std::size_t a = 0; a < n; ++a) {
     const double da = div_[a] / ps_.rho[a];
@@ -550,7 +559,7 @@ std::vector<int> Solver<D>::neighbour_counts() {
   if (!neighbourhood_current_) build_neighbourhood();
   const std::size_t n = ps_.size();
   std::vector<int> count(n, 0);
-  cells_.for_each_pair(ext_r_, n, kernel_.support(), [&](int a, int b, const Vec<D>&, double) {
+  for_each_pair([&](int a, int b, const Vec<D>&, double) {
     ++count[a];
     if (static_cast<std::size_t>(b) < n) ++count[b];
   });

@@ -220,7 +220,11 @@ class Solver {
   std::vector<Vec<D>> interpolate_velocity(const std::vector<Vec<D>>& points);
 
  private:
-  void build_neighbourhood();       // ghosts, extended arrays and cell list at the current ps_.r
+  void build_neighbourhood();  // ghosts, extended arrays and cell list at the current ps_.r
+  // Runs f over the pairs of the current neighbourhood (CellList::for_each_pair's contract), from
+  // the pair list, which is built on the first call per neighbourhood.
+  template <class F>
+  void for_each_pair(F&& f);
   void refresh_ghost_velocities();  // ghost u from the real u
   // Reals' velocities followed by the ghosts' impermeable-wall velocities (for divergences).
   void impermeable_velocities(std::vector<Vec<D>>& out) const;
@@ -265,6 +269,7 @@ class Solver {
   std::vector<double> ext_m_, ext_rho_, ext_p_, ext_mu_;
   Box<D> cell_bounds_;
   CellList<D> cells_;
+  std::uint64_t pairs_version_ = 0;  // the neighbourhood_version_ cells_' pair list was made at
   bool neighbourhood_current_ = false;
   std::uint64_t neighbourhood_version_ = 0;  // counts build_neighbourhood() calls
   long wall_reflections_ = 0;

@@ -4,9 +4,11 @@
 #include "sim/mirror_particles.hpp"
 
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <random>
 #include <set>
+#include <tuple>
 #include <utility>
 
 namespace sph {
@@ -65,6 +67,32 @@ void check_against_brute_force(const Sides<D>& sides, std::size_t n, double h, u
   EXPECT_EQ(fast_count, static_cast<int>(fast.size())) << "a pair was visited twice";
   EXPECT_EQ(fast, slow);
   EXPECT_GT(slow.size(), n) << "test set too sparse to mean anything";
+
+  // The pair list replays the loop exactly: the same pairs in the same order with the same
+  // arguments (one thread), and per-particle sums equal bit for bit on several threads.
+  cl.list_pairs(all, n, 2 * h);
+  using Visit = std::tuple<int, int, double, double>;
+  std::vector<Visit> direct, listed;
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  cl.for_each_pair(all, n, 2 * h, [&](int a, int b, const Vec<D>& rab, double r) {
+    direct.emplace_back(a, b, rab[0], r);
+  });
+  cl.for_each_listed_pair(all, [&](int a, int b, const Vec<D>& rab, double r) {
+    listed.emplace_back(a, b, rab[0], r);
+  });
+  omp_set_num_threads(saved);
+  EXPECT_EQ(direct, listed);
+  std::vector<double> s1(n, 0.0), s2(n, 0.0);
+  auto into = [&](std::vector<double>& sum) {
+    return [&](int a, int b, const Vec<D>& rab, double r) {
+      sum[static_cast<std::size_t>(a)] += r * rab[0];
+      if (static_cast<std::size_t>(b) < n) sum[static_cast<std::size_t>(b)] -= r * rab[0];
+    };
+  };
+  cl.for_each_pair(all, n, 2 * h, into(s1));
+  cl.for_each_listed_pair(all, into(s2));
+  EXPECT_EQ(s1, s2);
 }
 
 template <int D>
