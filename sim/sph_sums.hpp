@@ -45,12 +45,15 @@ struct MomentumSum {
   bool with_pressure;
 
   void operator()(int a, int b, const Vec<D>& rab, double r) const {
-    const Vec<D> grad = w.gradient(rab, r);
     const Vec<D> uab = u[a] - u[b];
     const double rho_a = rho[a], rho_b = rho[b];
+    // r_ab . grad_a W_ab = r dW/dr: the viscous term needs no gradient vector (one division per
+    // pair instead of two: the incompressible schemes have no pressure term here).
+    const double dwdr = w.derivative(r);
     // Per unit mass of the partner: acc_a += m_b * term, acc_b -= m_a * term (F_ab = -F_ba).
-    Vec<D> term = ((mu[a] + mu[b]) * rab.dot(grad) / (rho_a * rho_b * (r * r + eta2))) * uab;
-    if (with_pressure) term -= (p[a] / (rho_a * rho_a) + p[b] / (rho_b * rho_b)) * grad;
+    Vec<D> term = ((mu[a] + mu[b]) * (r * dwdr) / (rho_a * rho_b * (r * r + eta2))) * uab;
+    if (with_pressure)
+      term -= (p[a] / (rho_a * rho_a) + p[b] / (rho_b * rho_b)) * w.gradient(rab, r);
     acc[a] += m[b] * term;
     if (static_cast<std::size_t>(b) < n_real) {
       acc[b] -= m[a] * term;
