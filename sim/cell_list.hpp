@@ -93,14 +93,36 @@ class CellList {
   void list_pairs(const std::vector<Vec<D>>& x, std::size_t n_real, double cutoff) {
     const int rows = dims_[D - 1];
     row_pairs_.resize(static_cast<std::size_t>(rows));
+    row_count_.resize(static_cast<std::size_t>(rows));
 #pragma omp parallel for schedule(dynamic, 1) if (n_real >= kParallelThreshold)
     for (int row = 0; row < rows; ++row) {
       auto& list = row_pairs_[static_cast<std::size_t>(row)];
-      list.clear();  // keeps its capacity: no allocation once the lists have grown
-      scan_row(x, n_real, cutoff, row,
-               [&](std::int32_t a, std::int32_t b, const Vec<D>&, double r) {
-                 list.push_back({a, b, r});
-               });
+      // Branch-free: every candidate is written at the end of the list, which only advances past
+      // it when it is a pair (in range, not two ghosts), so the distance test costs no mispredicted
+      // branches (about a third of the candidates pass); r is taken at the end, for the pairs only.
+      std::size_t k = 0;
+      const double cut2 = cutoff * cutoff;
+      row_blocks(
+          row, [&](std::int32_t p0, std::int32_t p1, std::int32_t q0, std::int32_t q1, bool same) {
+            const std::size_t most =
+                static_cast<std::size_t>(p1 - p0) * static_cast<std::size_t>(q1 - q0);
+            if (list.size() < k + most) list.resize(2 * (k + most));  // kept across steps
+            Pair* out = list.data();
+            for (std::int32_t p = p0; p < p1; ++p) {
+              const std::int32_t i = order_[p];
+              const bool ri = static_cast<std::size_t>(i) < n_real;
+              const Vec<D> xi = x[i];
+              for (std::int32_t q = same ? p + 1 : q0; q < q1; ++q) {
+                const std::int32_t j = order_[q];
+                const bool rj = static_cast<std::size_t>(j) < n_real;
+                const double r2 = (xi - x[j]).squaredNorm();
+                out[k] = {ri ? i : j, ri ? j : i, r2};  // a real: as for_each_pair's swap
+                k += static_cast<std::size_t>((r2 < cut2) & (ri | rj));
+              }
+            }
+          });
+      row_count_[static_cast<std::size_t>(row)] = k;
+      for (std::size_t e = 0; e < k; ++e) list[e].r = std::sqrt(list[e].r);
     }
     listed_real_ = n_real;
   }
@@ -110,11 +132,14 @@ class CellList {
     const int rows = static_cast<int>(row_pairs_.size());
     for (int phase = 0; phase < 2; ++phase) {
 #pragma omp parallel for schedule(dynamic, 1) if (listed_real_ >= kParallelThreshold)
-      for (int row = phase; row < rows; row += 2)
-        for (const auto& pr : row_pairs_[static_cast<std::size_t>(row)]) {
-          const Vec<D> rab = x[pr.a] - x[pr.b];
-          f(pr.a, pr.b, rab, pr.r);
+      for (int row = phase; row < rows; row += 2) {
+        const auto ur = static_cast<std::size_t>(row);
+        const Pair* list = row_pairs_[ur].data();
+        for (std::size_t e = 0; e < row_count_[ur]; ++e) {
+          const Pair& pr = list[e];
+          f(pr.a, pr.b, Vec<D>(x[pr.a] - x[pr.b]), pr.r);
         }
+      }
     }
   }
 
@@ -160,13 +185,11 @@ class CellList {
     double r;
   };
 
-  // The pairs of one row of cells (along the last axis) in for_each_pair's order: each cell's own
-  // pairs, then its pairs with the half stencil's cells.
+  // The pairs of one row of cells (along the last axis) in for_each_pair's order.
   template <class F>
   void scan_row(const std::vector<Vec<D>>& x, std::size_t n_real, double cutoff, int row,
                 F&& f) const {
     const double cut2 = cutoff * cutoff;
-    const auto& stencil = half_stencil_;
     auto visit = [&](std::int32_t i, std::int32_t j) {
       const bool ri = static_cast<std::size_t>(i) < n_real;
       const bool rj = static_cast<std::size_t>(j) < n_real;
@@ -177,15 +200,27 @@ class CellList {
       if (r2 >= cut2) return;
       f(i, j, rab, std::sqrt(r2));
     };
+    row_blocks(row,
+               [&](std::int32_t p0, std::int32_t p1, std::int32_t q0, std::int32_t q1, bool same) {
+                 for (std::int32_t p = p0; p < p1; ++p)
+                   for (std::int32_t q = same ? p + 1 : q0; q < q1; ++q)
+                     visit(order_[p], order_[q]);
+               });
+  }
+
+  // The blocks of candidate pairs of one row of cells, in order: for each cell, g(p0, p1, p0, p1,
+  // true) for its own pairs (p < q), then g(p0, p1, q0, q1, false) for its pairs with each cell of
+  // the half stencil (ranges of order_).
+  template <class G>
+  void row_blocks(int row, G&& g) const {
     const std::size_t per_row = cells() / static_cast<std::size_t>(dims_[D - 1]);
     const std::size_t c_end = (static_cast<std::size_t>(row) + 1) * per_row;
     for (std::size_t c = static_cast<std::size_t>(row) * per_row; c < c_end; ++c) {
       const std::int32_t b0 = start_[c], b1 = start_[c + 1];
       if (b0 == b1) continue;
-      for (std::int32_t p = b0; p < b1; ++p)
-        for (std::int32_t q = p + 1; q < b1; ++q) visit(order_[p], order_[q]);
+      g(b0, b1, b0, b1, true);
       const auto ijk = unflatten(c);
-      for (const auto& off : stencil) {
+      for (const auto& off : half_stencil_) {
         std::int32_t nc = 0, stride = 1;
         bool inside = true;
         for (int k = 0; k < D; ++k) {
@@ -199,8 +234,7 @@ class CellList {
         }
         if (!inside) continue;
         const std::int32_t e0 = start_[nc], e1 = start_[nc + 1];
-        for (std::int32_t p = b0; p < b1; ++p)
-          for (std::int32_t q = e0; q < e1; ++q) visit(order_[p], order_[q]);
+        if (e0 < e1) g(b0, b1, e0, e1, false);
       }
     }
   }
@@ -239,7 +273,8 @@ class CellList {
   }
 
   std::vector<std::array<int, D>> half_stencil_ = half_stencil();
-  std::vector<std::vector<Pair>> row_pairs_;  // list_pairs: per row of cells
+  std::vector<std::vector<Pair>> row_pairs_;  // list_pairs: per row of cells (the first
+  std::vector<std::size_t> row_count_;        // row_count_ entries of each are its pairs)
   std::size_t listed_real_ = 0;
   Box<D> bounds_;
   std::array<int, D> dims_{};

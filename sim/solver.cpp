@@ -122,13 +122,17 @@ void Solver<D>::build_neighbourhood() {
 }
 
 template <int D>
+void Solver<D>::list_pairs() {
+  if (pairs_version_ == neighbourhood_version_) return;
+  PartTimer timer(timings_, StepPart::Neighbourhood);
+  cells_.list_pairs(ext_r_, ps_.size(), kernel_.support());
+  pairs_version_ = neighbourhood_version_;
+}
+
+template <int D>
 template <class F>
 void Solver<D>::for_each_pair(F&& f) {
-  if (pairs_version_ != neighbourhood_version_) {
-    PartTimer timer(timings_, StepPart::Neighbourhood);
-    cells_.list_pairs(ext_r_, ps_.size(), kernel_.support());
-    pairs_version_ = neighbourhood_version_;
-  }
+  list_pairs();
   cells_.for_each_listed_pair(ext_r_, std::forward<F>(f));
 }
 
@@ -151,6 +155,7 @@ void Solver<D>::impermeable_velocities(std::vector<Vec<D>>& out) const {
 
 template <int D>
 void Solver<D>::compute_density() {
+  list_pairs();  // timed as the neighbourhood
   PartTimer timer(timings_, StepPart::Density);
   const std::size_t n = ps_.size();
   const bool nd = params_.number_density;
@@ -193,6 +198,7 @@ void Solver<D>::compute_pressure() {
 
 template <int D>
 void Solver<D>::compute_accelerations() {
+  list_pairs();  // timed as the neighbourhood
   PartTimer timer(timings_, StepPart::Forces);
   const std::size_t n = ps_.size();
   acc_.assign(n, Vec<D>::Zero());
@@ -494,6 +500,7 @@ double Solver<D>::divergence_rms() {
   // Computed only when asked for (a pair loop: diagnostics rows need it, the step does not), once
   // per state (compute_diagnostics marks a new state); after a failed step the last value stands.
   if (divergence_current_ || !neighbourhood_current_) return divergence_rms_;
+  list_pairs();  // timed as the neighbourhood
   PartTimer timer(timings_, StepPart::Checks);
   // Velocity divergence of the current state: (1/rho_a) sum_b m_b U_ba . grad_a W_ab, with the
   // impermeable-wall velocities of the mirrors (see IncompressibleCorrector::mesh_divergence).

@@ -225,6 +225,7 @@ class Solver {
   // the pair list, which is built on the first call per neighbourhood.
   template <class F>
   void for_each_pair(F&& f);
+  void list_pairs();                // the pair list of the current neighbourhood, if not made yet
   void refresh_ghost_velocities();  // ghost u from the real u
   // Reals' velocities followed by the ghosts' impermeable-wall velocities (for divergences).
   void impermeable_velocities(std::vector<Vec<D>>& out) const;
