@@ -240,7 +240,7 @@ io::Schema make_schema() {
                    "what the previous one left (the SPH divergence and the mesh Laplacian agree "
                    "only to O((k h)^2)).",
                    1, 10))
-      .add(num("scheme.poisson_tolerance", 1e-6, "",
+      .add(num("scheme.poisson_tolerance", 1e-4, "",
                "Relative residual at which the conjugate-gradient solves stop (the "
                "variable-coefficient matrices: eq. (3.12), and eq. (3.4) with several fluids).",
                0.0, true, 0.1))

@@ -72,7 +72,7 @@ struct SolverParams {
   int projection_passes = 1;  // passes of the projection (3.4) per step (fixed-point iteration)
   bool refactor_density_matrix =
       false;                        // (3.12): refactor per step instead of PCG with fixed factor
-  double poisson_tolerance = 1e-6;  // relative residual at which the PCG solves stop
+  double poisson_tolerance = 1e-4;  // relative residual at which the PCG solves stop
 
   // Open boundaries (inlet and outlet sides, section 4.4).
   double spacing = 0.0;    // initial particle spacing dx: size of the particles created at an inlet
