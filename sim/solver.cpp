@@ -116,14 +116,26 @@ void Solver<D>::build_neighbourhood() {
     }
   }
   refresh_ghost_velocities();
-  cells_.build(ext_r_, cell_bounds_, kernel_.support());
   neighbourhood_current_ = true;
   ++neighbourhood_version_;
+}
+
+// The cell list of the current neighbourhood, sorted on first use: the neighbourhood at the
+// intermediate positions r~ of a step serves only the mesh sums, which bin the points themselves.
+template <int D>
+const CellList<D>& Solver<D>::cell_list() {
+  if (cells_version_ != neighbourhood_version_) {
+    PartTimer timer(timings_, StepPart::Neighbourhood);
+    cells_.build(ext_r_, cell_bounds_, kernel_.support());
+    cells_version_ = neighbourhood_version_;
+  }
+  return cells_;
 }
 
 template <int D>
 void Solver<D>::list_pairs() {
   if (pairs_version_ == neighbourhood_version_) return;
+  cell_list();
   PartTimer timer(timings_, StepPart::Neighbourhood);
   cells_.list_pairs(ext_r_, ps_.size(), kernel_.support());
   pairs_version_ = neighbourhood_version_;
@@ -576,13 +588,14 @@ std::vector<int> Solver<D>::neighbour_counts() {
 template <int D>
 std::vector<Vec<D>> Solver<D>::interpolate_velocity(const std::vector<Vec<D>>& points) {
   if (!neighbourhood_current_) build_neighbourhood();
+  const CellList<D>& cells = cell_list();
   std::vector<Vec<D>> out(points.size());
 #pragma omp parallel for schedule(static) if (points.size() >= 256)
   for (std::size_t i = 0; i < points.size(); ++i) {
     const Vec<D>& x = points[i];
     Vec<D> num = Vec<D>::Zero();
     double den = 0;
-    cells_.for_each_near(ext_r_, x, kernel_.support(), [&](int b, const Vec<D>&, double r) {
+    cells.for_each_near(ext_r_, x, kernel_.support(), [&](int b, const Vec<D>&, double r) {
       const double vw = ext_m_[b] / ext_rho_[b] * kernel_.value(r);
       num += vw * ext_u_[b];
       den += vw;
@@ -725,7 +738,7 @@ void Solver<D>::set_zone_velocities(bool inlets, bool outlets) {
         o.side ? params_.domain.hi[o.axis] - params_.h : params_.domain.lo[o.axis] + params_.h;
     Vec<D> num = Vec<D>::Zero();
     double den = 0;
-    cells_.for_each_near(ext_r_, x, kernel_.support(), [&](int b, const Vec<D>&, double r) {
+    cell_list().for_each_near(ext_r_, x, kernel_.support(), [&](int b, const Vec<D>&, double r) {
       const std::size_t src =
           static_cast<std::size_t>(b) < n ? static_cast<std::size_t>(b) : ghosts_.source[b - n];
       if (zone_[src] >= 0) return;

@@ -226,6 +226,7 @@ class Solver {
   template <class F>
   void for_each_pair(F&& f);
   void list_pairs();                // the pair list of the current neighbourhood, if not made yet
+  const CellList<D>& cell_list();   // cells_, sorted for the current neighbourhood if not yet
   void refresh_ghost_velocities();  // ghost u from the real u
   // Reals' velocities followed by the ghosts' impermeable-wall velocities (for divergences).
   void impermeable_velocities(std::vector<Vec<D>>& out) const;
@@ -270,7 +271,8 @@ class Solver {
   std::vector<double> ext_m_, ext_rho_, ext_p_, ext_mu_;
   Box<D> cell_bounds_;
   CellList<D> cells_;
-  std::uint64_t pairs_version_ = 0;  // the neighbourhood_version_ cells_' pair list was made at
+  std::uint64_t cells_version_ = 0;  // the neighbourhood_version_ cells_ was sorted at
+  std::uint64_t pairs_version_ = 0;  // ... and its pair list made at
   bool neighbourhood_current_ = false;
   std::uint64_t neighbourhood_version_ = 0;  // counts build_neighbourhood() calls
   long wall_reflections_ = 0;
