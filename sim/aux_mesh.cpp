@@ -160,6 +160,13 @@ double AuxMesh<D>::interpolate(std::span<const double> field, const Vec<D>& x) c
     centre_bracket(a, x[a], i0, i1, wt[a][0], wt[a][1]);
     off[a] = {static_cast<std::size_t>(i0) * stride_[a], static_cast<std::size_t>(i1) * stride_[a]};
   }
+  return interpolate(field, off, wt);
+}
+
+template <int D>
+double AuxMesh<D>::interpolate(std::span<const double> field,
+                               const std::array<std::array<std::size_t, 2>, D>& off,
+                               const std::array<std::array<double, 2>, D>& wt) const {
   double sum = 0.0;
   for (int corner = 0; corner < (1 << D); ++corner) {
     double w = 1.0;
@@ -181,7 +188,7 @@ Vec<D> AuxMesh<D>::gradient(std::span<const double> field, const Vec<D>& x) cons
 
 template <int D>
 Vec<D> AuxMesh<D>::flux(std::span<const double> field, std::span<const double> beta,
-                        const Vec<D>& x) const {
+                        const Vec<D>& x, double* value) const {
   const bool weighted = !beta.empty();
   auto harmonic = [](double a, double b) { return 2.0 * a * b / (a + b); };
   // Centre brackets of every axis (used across the component's own axis).
@@ -192,6 +199,7 @@ Vec<D> AuxMesh<D>::flux(std::span<const double> field, std::span<const double> b
     centre_bracket(a, x[a], i0, i1, wc[a][0], wc[a][1]);
     off[a] = {static_cast<std::size_t>(i0) * stride_[a], static_cast<std::size_t>(i1) * stride_[a]};
   }
+  if (value) *value = interpolate(field, off, wc);  // the same brackets as interpolate(field, x)
   Vec<D> g = Vec<D>::Zero();
   for (int a = 0; a < D; ++a) {
     const int n = n_[a];

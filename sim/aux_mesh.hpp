@@ -56,7 +56,9 @@ class AuxMesh {
   // harmonic mean of its two cells' beta, as in PoissonSolver), then interpolated. Where beta
   // jumps (two fluids, beta = rho_ref / rho) the flux is continuous and the gradient is not, so
   // the flux is what interpolates without smearing the jump into the particles nearby.
-  Vec<D> flux(std::span<const double> field, std::span<const double> beta, const Vec<D>& x) const;
+  // With `value`, also interpolate(field, x) there (its brackets are the flux's across-axis ones).
+  Vec<D> flux(std::span<const double> field, std::span<const double> beta, const Vec<D>& x,
+              double* value = nullptr) const;
 
   // Index distance between neighbouring cells along an axis (1 for x).
   std::size_t stride(int axis) const { return stride_[axis]; }
@@ -68,6 +70,10 @@ class AuxMesh {
   void centre_bracket(int axis, double xa, int& i0, int& i1, double& w0, double& w1) const;
   // Face bracket: faces k0 and k0 + 1 (face k at lo + k dx, 0 <= k <= n) and the weight of k0 + 1.
   void face_bracket(int axis, double xa, int& k0, double& t) const;
+  // interpolate() from the centre brackets of every axis (cell offsets and weights).
+  double interpolate(std::span<const double> field,
+                     const std::array<std::array<std::size_t, 2>, D>& off,
+                     const std::array<std::array<double, 2>, D>& wt) const;
 
   Box<D> domain_;
   std::array<int, D> n_{};

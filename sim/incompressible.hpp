@@ -113,12 +113,15 @@ class IncompressibleCorrector {
       PartTimer timer(s_.timings_, StepPart::MeshToParticles);
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
       for (std::size_t a = 0; a < n; ++a) {
-        pressure_[a] += to_pressure * mesh_.interpolate(psi_, ps.r[a]);
+        double psi_a = 0;  // psi at the particle, with the flux (same mesh brackets)
+        // eq. (3.3): U^{n+1} = U* - (dt/rho) grad dP1, the flux (dt/rho) beta grad dP1 with
+        // several fluids
+        const Vec<D> g = mesh_.flux(
+            psi_, multiphase_ ? std::span<const double>(beta_) : std::span<const double>(), ps.r[a],
+            &psi_a);
+        pressure_[a] += to_pressure * psi_a;
         if (open && s_.zone_[a] >= 0) continue;  // zone velocities are given
-        if (multiphase_)
-          ps.u[a] -= mesh_.flux(psi_, beta_, ps.r[a]);  // eq. (3.3): (dt/rho) grad dP1
-        else
-          ps.u[a] -= mesh_.gradient(psi_, ps.r[a]);  // eq. (3.3)
+        ps.u[a] -= g;
       }
     }
     // The physical pressure: dP1 plus the hydrostatic part rho0 g.(x - lo) taken out of the
