@@ -21,6 +21,7 @@
 // conjugate gradients preconditioned with mean(beta) M1 (PreconditionedCG).
 #include "aux_mesh.hpp"
 
+#include "cell_list.hpp"  // kParallelThreshold
 #include "ldl_solve.hpp"
 
 #include <cholmod.h>
@@ -269,6 +270,8 @@ struct PoissonSolver<D>::Impl {
   std::vector<std::int32_t> da;
   std::vector<double> dunit, dcoef;
   std::vector<std::int32_t> pos_d;
+  // Per cell: its faces (indices into fa, fb) and Dirichlet faces (a range of da), for multiply().
+  std::vector<std::int32_t> cell_face_start, cell_face, cell_dirichlet_start;
 
   cholmod_common c{};
   bool started = false;
@@ -289,6 +292,7 @@ struct PoissonSolver<D>::Impl {
   double cg_tol = 1e-10;
   int cg_max = 500;
   std::vector<double> rhs, r, z, p, Ap, xs;  // full-length work vectors (pinned entry kept 0)
+  std::vector<double> partial;               // dot(): the chunks' sums
 
   int n_symbolic = 0;
   int n_numeric = 0;
@@ -399,6 +403,7 @@ struct PoissonSolver<D>::Impl {
     }
     fcoef = funit;
     dcoef = dunit;
+    build_cell_faces();
   }
 
   // The CSC pattern of the upper triangle of M (pinned cell n - 1 removed). Two faces joining the
@@ -461,17 +466,42 @@ struct PoissonSolver<D>::Impl {
     for (std::size_t f = 0; f < da.size(); ++f) Ax[pos_d[f]] += wd[f];
   }
 
-  // y = M x for face weights w, wd on full-length vectors.
+  // y = M x for face weights w, wd on full-length vectors: per cell, the fluxes through its faces
+  // in face order, then its Dirichlet faces (the cells are independent: parallel).
   void multiply(const std::vector<double>& w, const std::vector<double>& wd,
                 std::span<const double> x, std::vector<double>& y) const {
-    std::fill(y.begin(), y.end(), 0.0);
-    for (std::size_t f = 0; f < fa.size(); ++f) {
-      const std::int32_t a = fa[f], b = fb[f];
-      const double flux = w[f] * (x[a] - x[b]);
-      y[a] += flux;
-      y[b] -= flux;
+    const auto nn = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+    for (std::int64_t cc = 0; cc < nn; ++cc) {
+      const auto c = static_cast<std::size_t>(cc);
+      double yc = 0.0;
+      for (std::int32_t k = cell_face_start[c]; k < cell_face_start[c + 1]; ++k) {
+        const auto f = static_cast<std::size_t>(cell_face[static_cast<std::size_t>(k)]);
+        const std::int32_t other = fa[f] == static_cast<std::int32_t>(c) ? fb[f] : fa[f];
+        yc += w[f] * (x[c] - x[static_cast<std::size_t>(other)]);
+      }
+      for (std::int32_t k = cell_dirichlet_start[c]; k < cell_dirichlet_start[c + 1]; ++k)
+        yc += wd[static_cast<std::size_t>(k)] * x[c];
+      y[c] = yc;
     }
-    for (std::size_t f = 0; f < da.size(); ++f) y[da[f]] += wd[f] * x[da[f]];
+  }
+
+  // The faces of each cell in face order, and its Dirichlet faces (da is in cell order).
+  void build_cell_faces() {
+    std::vector<std::vector<std::int32_t>> faces(n);
+    for (std::size_t f = 0; f < fa.size(); ++f) {
+      faces[static_cast<std::size_t>(fa[f])].push_back(static_cast<std::int32_t>(f));
+      faces[static_cast<std::size_t>(fb[f])].push_back(static_cast<std::int32_t>(f));
+    }
+    cell_face_start.assign(n + 1, 0);
+    cell_face.clear();
+    for (std::size_t c = 0; c < n; ++c) {
+      cell_face.insert(cell_face.end(), faces[c].begin(), faces[c].end());
+      cell_face_start[c + 1] = static_cast<std::int32_t>(cell_face.size());
+    }
+    cell_dirichlet_start.assign(n + 1, 0);
+    for (std::int32_t c : da) ++cell_dirichlet_start[static_cast<std::size_t>(c) + 1];
+    for (std::size_t c = 0; c < n; ++c) cell_dirichlet_start[c + 1] += cell_dirichlet_start[c];
   }
 
   void ensure_analysed() {
@@ -551,9 +581,23 @@ struct PoissonSolver<D>::Impl {
     if (singular) zz[m] = 0.0;
   }
 
-  static double dot(const std::vector<double>& u, const std::vector<double>& v) {
+  // u . v in fixed chunks added in order: the same bits for any number of threads.
+  double dot(const std::vector<double>& u, const std::vector<double>& v) {
+    constexpr std::size_t chunk = 4096;
+    const std::size_t nchunk = (u.size() + chunk - 1) / chunk;
+    partial.resize(nchunk);
+    const auto nc = static_cast<std::int64_t>(nchunk);
+#pragma omp parallel for schedule(static) if (u.size() >= kParallelThreshold)
+    for (std::int64_t k = 0; k < nc; ++k) {
+      const std::size_t i0 = static_cast<std::size_t>(k) * chunk;
+      const std::size_t i1 = std::min(u.size(), i0 + chunk);
+      double s = 0.0;
+#pragma omp simd reduction(+ : s)
+      for (std::size_t i = i0; i < i1; ++i) s += u[i] * v[i];
+      partial[static_cast<std::size_t>(k)] = s;
+    }
     double s = 0.0;
-    for (std::size_t i = 0; i < u.size(); ++i) s += u[i] * v[i];
+    for (double x : partial) s += x;
     return s;
   }
 
@@ -571,7 +615,10 @@ struct PoissonSolver<D>::Impl {
     for (int it = 1; it <= cg_max; ++it) {
       apply(fcoef, dcoef, p, Ap);
       const double alpha = rz / dot(p, Ap);
-      for (std::size_t i = 0; i < n; ++i) {
+      const auto nn = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+      for (std::int64_t ii = 0; ii < nn; ++ii) {
+        const auto i = static_cast<std::size_t>(ii);
         xs[i] += alpha * p[i];
         r[i] -= alpha * Ap[i];
       }
@@ -581,7 +628,11 @@ struct PoissonSolver<D>::Impl {
       const double rz_new = dot(r, z);
       const double beta = rz_new / rz;
       rz = rz_new;
-      for (std::size_t i = 0; i < n; ++i) p[i] = z[i] + beta * p[i];
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+      for (std::int64_t ii = 0; ii < nn; ++ii) {
+        const auto i = static_cast<std::size_t>(ii);
+        p[i] = z[i] + beta * p[i];
+      }
     }
   }
 
