@@ -148,21 +148,29 @@ void LdlSolve::partition(const std::vector<std::int32_t>& parent) {
   }
 }
 
-void LdlSolve::forward_task(std::size_t t) {
+// Columns first..last of task t: y = P b on them, then their updates (rows of the task in place,
+// top rows into the task's buffer), each y_j divided by D_jj once it has been used.
+void LdlSolve::forward_task(std::size_t t, const double* b) {
   auto& buf = buffer_[t];
   std::fill(buf.begin(), buf.end(), 0.0);
   double* y = y_.data();
-  for (std::int32_t j = tasks_[t].first; j <= tasks_[t].last; ++j) {
+  const std::int32_t first = tasks_[t].first, last = tasks_[t].last;
+  for (std::int32_t j = first; j <= last; ++j) y[j] = b[perm_[static_cast<std::size_t>(j)]];
+  for (std::int32_t j = first; j <= last; ++j) {
     const auto uj = static_cast<std::size_t>(j);
     const double yj = y[uj];
     const std::int32_t s = split_[uj], e1 = start_[uj + 1];
     for (std::int32_t e = start_[uj]; e < s; ++e) y[row_[e]] -= val_[e] * yj;
     for (std::int32_t e = s; e < e1; ++e) buf[top_pos_[row_[e]]] -= val_[e] * yj;
+    y[uj] = yj / diag_[uj];
   }
 }
 
-void LdlSolve::backward_task(std::size_t t) {
-  for (std::int32_t j = tasks_[t].last; j >= tasks_[t].first; --j) backward_column(j);
+void LdlSolve::backward_task(std::size_t t, double* x) {
+  const std::int32_t first = tasks_[t].first, last = tasks_[t].last;
+  for (std::int32_t j = last; j >= first; --j) backward_column(j);
+  for (std::int32_t j = first; j <= last; ++j)
+    x[perm_[static_cast<std::size_t>(j)]] = y_[static_cast<std::size_t>(j)];
 }
 
 // y_j -= sum_i L_ij y_i over the column's entries, in four partial sums (the chain of dependent
@@ -189,26 +197,30 @@ void LdlSolve::solve(std::span<const double> b, std::span<double> x) {
   const auto n = static_cast<std::size_t>(n_);
   if (b.size() < n || x.size() < n) throw std::invalid_argument("LdlSolve::solve: short vector");
   double* y = y_.data();
-  for (std::size_t k = 0; k < n; ++k) y[k] = b[static_cast<std::size_t>(perm_[k])];
   const auto ntask = static_cast<std::int64_t>(tasks_.size());
   const bool parallel = n >= kParallelThreshold;
-  // Forward, L y = P b.
+  // Forward, L y = P b, and y /= D.
 #pragma omp parallel for schedule(dynamic, 1) if (parallel)
-  for (std::int64_t t = 0; t < ntask; ++t) forward_task(static_cast<std::size_t>(t));
-  for (std::size_t t = 0; t < tasks_.size(); ++t)
-    for (std::size_t k = 0; k < top_.size(); ++k)
-      y[static_cast<std::size_t>(top_[k])] += buffer_[t][k];
+  for (std::int64_t t = 0; t < ntask; ++t) forward_task(static_cast<std::size_t>(t), b.data());
+  for (std::size_t k = 0; k < top_.size(); ++k) {
+    const auto j = static_cast<std::size_t>(top_[k]);
+    y[j] = b[static_cast<std::size_t>(perm_[j])];
+    for (std::size_t t = 0; t < tasks_.size(); ++t) y[j] += buffer_[t][k];
+  }
   for (std::int32_t j : top_) {
     const auto uj = static_cast<std::size_t>(j);
     const double yj = y[uj];
     for (std::int32_t e = start_[uj]; e < start_[uj + 1]; ++e) y[row_[e]] -= val_[e] * yj;
+    y[uj] = yj / diag_[uj];
   }
-  for (std::size_t k = 0; k < n; ++k) y[k] /= diag_[k];
-  // Backward, L^T z = y, in place.
-  for (auto it = top_.rbegin(); it != top_.rend(); ++it) backward_column(*it);
+  // Backward, L^T z = y, in place; x = P^T z.
+  for (auto it = top_.rbegin(); it != top_.rend(); ++it) {
+    backward_column(*it);
+    x[static_cast<std::size_t>(perm_[static_cast<std::size_t>(*it)])] =
+        y[static_cast<std::size_t>(*it)];
+  }
 #pragma omp parallel for schedule(dynamic, 1) if (parallel)
-  for (std::int64_t t = 0; t < ntask; ++t) backward_task(static_cast<std::size_t>(t));
-  for (std::size_t k = 0; k < n; ++k) x[static_cast<std::size_t>(perm_[k])] = y[k];
+  for (std::int64_t t = 0; t < ntask; ++t) backward_task(static_cast<std::size_t>(t), x.data());
 }
 
 }  // namespace sph

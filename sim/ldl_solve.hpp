@@ -47,8 +47,8 @@ class LdlSolve {
     std::int32_t first, last;  // columns first..last: one subtree, last its root
   };
   void partition(const std::vector<std::int32_t>& parent);
-  void forward_task(std::size_t t);
-  void backward_task(std::size_t t);
+  void forward_task(std::size_t t, const double* b);
+  void backward_task(std::size_t t, double* x);
   void backward_column(std::int32_t j);
 
   std::int32_t n_ = 0;
