@@ -13,6 +13,8 @@
 //       layout 1: the lattice jittered by up to 0.25 dx per axis, in lattice order (a running
 //                 flow; the default for the other particle benchmarks);
 //       layout 2: jittered and in random memory order (an unsorted run after much mixing).
+//   BM_MeshBin        MeshSums::bin alone: the particles sorted into the mesh's bins (once per
+//                     step in the solver; included in the two benchmarks below)
 //   BM_MeshDensity    the SPH density at the auxiliary-mesh cell centres (eq. 3.5), MeshSums
 //                     (binning included); BM_MeshDensityCellList the same through the cell list
 //   BM_MeshDivergence the SPH divergence at the cell centres (MeshSums, one pass with the Shepard
@@ -230,6 +232,16 @@ struct MeshFixture {
   sph::MeshSums<2> sums;
 };
 
+// The binning the two mesh sums below include (the solver bins once per step for both).
+void BM_MeshBin(benchmark::State& state) {
+  auto& f = cached<MeshFixture>(static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    f.sums.bin(f.pairs.x);
+    benchmark::ClobberMemory();
+  }
+  per_particle(state, f.pairs.n_real);
+}
+
 // The density at the centres as the solver computes it (MeshSums: mesh bins, packed candidates).
 void BM_MeshDensity(benchmark::State& state) {
   auto& f = cached<MeshFixture>(static_cast<int>(state.range(0)));
@@ -402,6 +414,7 @@ void SizesScheme(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_CellList)->Apply(Sizes);
 BENCHMARK(BM_DensitySum)->Apply(SizesLayout);
 BENCHMARK(BM_MomentumSum)->Apply(SizesLayout);
+BENCHMARK(BM_MeshBin)->Apply(Sizes);
 BENCHMARK(BM_MeshDensity)->Apply(Sizes);
 BENCHMARK(BM_MeshDensityCellList)->Apply(Sizes);
 BENCHMARK(BM_MeshDivergence)->Apply(Sizes);
