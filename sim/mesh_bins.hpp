@@ -9,7 +9,8 @@
 // candidates of a centre cover a disc of bins barely larger than the support, stored contiguously
 // (positions copied in bin order), so the loop over them needs no distance test: the cubic spline
 // is exactly zero beyond 2h (kernel.hpp), and the sum runs branch-free over the candidates in a
-// fixed order (bit-identical for any number of threads).
+// fixed order (bit-identical for any number of threads). The sums loop over those ranges in place:
+// copying each centre's candidates into one buffer first cost more than the sums' arithmetic.
 #pragma once
 
 #include "aux_mesh.hpp"
@@ -97,50 +98,40 @@ class MeshBins {
       order_[static_cast<std::size_t>(fill_[static_cast<std::size_t>(bin_of_[i])]++)] =
           static_cast<std::int32_t>(i);
     for (int k = 0; k < D; ++k) {
-      coord_[k].resize(n);
+      coord_[k].resize(n + kPad);
       for (std::size_t p = 0; p < n; ++p) coord_[k][p] = x[static_cast<std::size_t>(order_[p])][k];
+      std::fill(coord_[k].begin() + static_cast<std::ptrdiff_t>(n), coord_[k].end(), 0.0);
     }
   }
 
+  // The per-point arrays in sorted order (coord, sorted) hold kPad zeros past the last point, so
+  // that a loop taking the points two at a time may read one beyond the end of a range (and mask
+  // it off) without a branch.
+  static constexpr std::size_t kPad = 1;
+
   // Sorted position p -> index of the point in the array given to build().
   const std::vector<std::int32_t>& order() const { return order_; }
-  // Coordinate k of the points in sorted order.
+  // Coordinate k of the points in sorted order (kPad zeros after the last).
   const std::vector<double>& coord(int k) const { return coord_[k]; }
 
-  // out[p] = in[order[p]]: a per-point array in sorted order.
+  // out[p] = in[order[p]]: a per-point array in sorted order (kPad zeros after the last).
   template <class T>
   void sorted(const std::vector<T>& in, std::vector<T>& out) const {
-    out.resize(order_.size());
-    for (std::size_t p = 0; p < order_.size(); ++p)
-      out[p] = in[static_cast<std::size_t>(order_[p])];
-  }
-
-  // Copies the candidates of the centre of cell c (the points of for_each_range) into `out`, one
-  // array per field: out[f][i] = fields[f][p] for the i-th candidate p. Returns their number. The
-  // caller's loop over them is then one long, contiguous, vectorisable loop.
-  template <std::size_t NF, std::size_t NB>
-  std::size_t pack(std::size_t c, const std::array<const double*, NF>& fields,
-                   std::array<std::vector<double>, NB>& out) const {
-    static_assert(NF <= NB, "pack: fewer buffers than fields");
-    std::size_t total = 0;
-    for_each_range(
-        c, [&](std::int32_t p0, std::int32_t p1) { total += static_cast<std::size_t>(p1 - p0); });
-    for (std::size_t f = 0; f < NF; ++f)
-      if (out[f].size() < total) out[f].resize(total + 64);
-    std::size_t i = 0;
-    for_each_range(c, [&](std::int32_t p0, std::int32_t p1) {
-      for (std::size_t f = 0; f < NF; ++f)
-        std::copy(fields[f] + p0, fields[f] + p1, out[f].data() + i);
-      i += static_cast<std::size_t>(p1 - p0);
-    });
-    return total;
+    const std::size_t n = order_.size();
+    out.resize(n + kPad);
+    for (std::size_t p = 0; p < n; ++p) out[p] = in[static_cast<std::size_t>(order_[p])];
+    std::fill(out.begin() + static_cast<std::ptrdiff_t>(n), out.end(), T{});
   }
 
   // Calls f(p0, p1) for the ranges [p0, p1) of sorted points that hold every point within the
-  // support of the centre of mesh cell c (and some further out).
+  // support of the centre of mesh cell c (and some further out), in a fixed order.
   template <class F>
   void for_each_range(std::size_t c, F&& f) const {
-    const auto ijk = mesh_.ijk(c);
+    for_each_range(mesh_.ijk(c), f);
+  }
+  // The same for the cell of mesh indices ijk.
+  template <class F>
+  void for_each_range(const std::array<int, D>& ijk, F&& f) const {
     std::int64_t b = 0;
     for (int k = 0; k < D; ++k) b += (ijk[k] + margin_[k]) * stride_[k];
     for (const auto& row : rows_) {

@@ -3,10 +3,15 @@
 //   divergence:   div U(x_c) = sum_b V_b (U_b - U_c) . grad W(x_c - r_b),  V_b = m_b / rho_b,
 // with U_c the Shepard interpolant at the centre (the difference form is exact for a uniform field
 // even where the kernel sum is incomplete). The points are binned on the mesh's own cells
-// (MeshBins); each centre's candidates are packed into one contiguous buffer and summed by one
-// branch-free, vectorised loop (the cubic spline and its derivative are exactly zero beyond 2h).
+// (MeshBins); each centre loops over its candidates where they lie, a few contiguous ranges of the
+// bin-sorted arrays, branch-free (the cubic spline and its derivative are exactly zero beyond 2h).
 // The order of the additions is fixed by the binning, so the sums are bit-identical whatever the
 // number of threads.
+//
+// With SSE2 (the x86-64 baseline) the loop is written with intrinsics, two candidates at a time:
+// the square root and the division of the portable loop (W needs r, grad W needs 1/r) were its
+// bottleneck, and both come from one approximate reciprocal square root refined in double (see
+// inv_sqrt2). Elsewhere the plain loop, the reference the tests compare the fast one with.
 #pragma once
 
 #include "aux_mesh.hpp"
@@ -17,9 +22,14 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include <omp.h>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace sph {
 
@@ -27,42 +37,42 @@ template <int D>
 class MeshSums {
  public:
   MeshSums(const AuxMesh<D>& mesh, const CubicSpline<D>& kernel)
-      : mesh_(mesh), w_(kernel), bins_(mesh, kernel.support()) {}
+      : mesh_(mesh),
+        w_(kernel),
+        bins_(mesh, kernel.support()),
+        inv_h2_(1.0 / (kernel.h() * kernel.h())),
+        norm_(CubicSpline<D>::normalisation(kernel.h())) {
+    // The centres' coordinates per axis, as AuxMesh::centre computes them.
+    for (int k = 0; k < D; ++k) {
+      auto& x = centre_[static_cast<std::size_t>(k)];
+      x.resize(static_cast<std::size_t>(mesh.cells(k)));
+      for (int i = 0; i < mesh.cells(k); ++i)
+        x[static_cast<std::size_t>(i)] = mesh.domain().lo[k] + (i + 0.5) * mesh.spacing(k);
+    }
+  }
 
   // Sorts the points (reals and ghosts) into the bins; the sums below then refer to them.
   void bin(const std::vector<Vec<D>>& x) { bins_.build(x); }
   std::size_t points() const { return bins_.order().size(); }
 
+  // For the tests: run the portable loop even where the SSE2 one is available.
+  void use_portable_loop(bool on) { portable_ = on; }
+
   // out[c] = sum_b weight_b W(x_c - r_b), over the binned points.
   void sum(const std::vector<double>& weight, std::vector<double>& out) {
     bins_.sorted(weight, sorted_[0]);
-    std::array<const double*, D + 1> fields;
-    for (int k = 0; k < D; ++k) fields[k] = bins_.coord(k).data();
-    fields[D] = sorted_[0].data();
+    const Fields f = fields();
     out.assign(mesh_.size(), 0.0);
-    ensure_buffers();
-    const auto& w = w_;
-#pragma omp parallel if (mesh_.size() >= kParallelThreshold)
-    {
-      auto& buf = thread_buffer();  // the candidates of one centre
-#pragma omp for schedule(static)
-      for (std::size_t c = 0; c < mesh_.size(); ++c) {
-        const std::size_t m = bins_.pack(c, fields, buf);
-        const auto [c0, c1, c2] = centre3(c);
-        const double* x0 = buf[0].data();
-        const double* x1 = buf[D > 1 ? 1 : 0].data();
-        const double* x2 = buf[D > 2 ? 2 : 0].data();
-        const double* wt = buf[D].data();
-        double s = 0;
-#pragma omp simd reduction(+ : s)
-        for (std::size_t i = 0; i < m; ++i) {
-          const double r0 = c0 - x0[i];
-          const double r1 = D > 1 ? c1 - x1[i] : 0.0;
-          const double r2 = D > 2 ? c2 - x2[i] : 0.0;
-          s += wt[i] * w.value(std::sqrt(r0 * r0 + r1 * r1 + r2 * r2));
-        }
-        out[c] = s;
+#pragma omp parallel for schedule(static) if (mesh_.size() >= kParallelThreshold)
+    for (std::size_t c = 0; c < mesh_.size(); ++c) {
+      const auto ijk = mesh_.ijk(c);
+#if defined(__SSE2__)
+      if (!portable_) {
+        out[c] = sum_sse2(ijk, f);
+        continue;
       }
+#endif
+      out[c] = sum_portable(ijk, f);
     }
   }
 
@@ -82,87 +92,239 @@ class MeshSums {
     const bool with_sum = weight && sum_out;
     const auto& order = bins_.order();
     const std::size_t nt = order.size();
-    for (auto& f : sorted_) f.resize(nt);
+    // Sorted fields: the weight of the second sum, V, the velocity components; MeshBins::kPad
+    // zeros after the last point, as the sorted coordinates.
+    for (auto& f : sorted_) {
+      f.resize(nt + MeshBins<D>::kPad);
+      std::fill(f.begin() + static_cast<std::ptrdiff_t>(nt), f.end(), 0.0);
+    }
     for (std::size_t p = 0; p < nt; ++p) {
       const auto b = static_cast<std::size_t>(order[p]);
-      sorted_[0][p] = m[b] / rho[b];
-      for (int k = 0; k < D; ++k) sorted_[static_cast<std::size_t>(k) + 1][p] = u[b][k];
-      sorted_[D + 1][p] = with_sum ? (*weight)[b] : 0.0;
+      sorted_[0][p] = with_sum ? (*weight)[b] : 0.0;
+      sorted_[1][p] = m[b] / rho[b];
+      for (int k = 0; k < D; ++k) sorted_[static_cast<std::size_t>(k) + 2][p] = u[b][k];
     }
-    // Fields: positions, V, velocity components, the weight of the second sum.
-    std::array<const double*, 2 * D + 2> fields;
-    for (int k = 0; k < D; ++k) fields[static_cast<std::size_t>(k)] = bins_.coord(k).data();
-    for (int k = 0; k <= D + 1; ++k)
-      fields[static_cast<std::size_t>(D + k)] = sorted_[static_cast<std::size_t>(k)].data();
+    const Fields f = fields();
     out.assign(mesh_.size(), 0.0);
     if (with_sum) sum_out->assign(mesh_.size(), 0.0);
-    ensure_buffers();
-    const auto& w = w_;
-#pragma omp parallel if (mesh_.size() >= kParallelThreshold)
-    {
-      auto& buf = thread_buffer();
-#pragma omp for schedule(static)
-      for (std::size_t c = 0; c < mesh_.size(); ++c) {
-        const std::size_t n = bins_.pack(c, fields, buf);
-        const auto [c0, c1, c2] = centre3(c);
-        const std::size_t y = D > 1 ? 1 : 0, z = D > 2 ? 2 : 0;
-        const double *x0 = buf[0].data(), *x1 = buf[y].data(), *x2 = buf[z].data();
-        const double* vol = buf[D].data();
-        const double *u0 = buf[D + 1].data(), *u1 = buf[D + 1 + y].data(),
-                     *u2 = buf[D + 1 + z].data();
-        const double* wt = buf[2 * D + 1].data();
-        double den = 0, g = 0, n0 = 0, n1 = 0, n2 = 0, a0 = 0, a1 = 0, a2 = 0, ws = 0;
-#pragma omp simd reduction(+ : den, g, n0, n1, n2, a0, a1, a2, ws)
-        for (std::size_t i = 0; i < n; ++i) {
-          const double r0 = c0 - x0[i];
-          const double r1 = D > 1 ? c1 - x1[i] : 0.0;
-          const double r2 = D > 2 ? c2 - x2[i] : 0.0;
-          const double r = std::sqrt(r0 * r0 + r1 * r1 + r2 * r2);
-          const double wr = w.value(r);
-          const double vw = vol[i] * wr;
-          ws += wt[i] * wr;
-          // grad_x W(x - r_b) = (dW/dr / r) (x - r_b); zero beyond the support and at r = 0.
-          const double f = vol[i] * w.derivative(r) / std::max(r, 1e-300);
-          const double v0 = u0[i], v1 = D > 1 ? u1[i] : 0.0, v2 = D > 2 ? u2[i] : 0.0;
-          den += vw;
-          n0 += vw * v0;
-          n1 += vw * v1;
-          n2 += vw * v2;
-          g += f * (r0 * v0 + r1 * v1 + r2 * v2);
-          a0 += f * r0;
-          a1 += f * r1;
-          a2 += f * r2;
-        }
-        if (den > 0) out[c] = g - (n0 * a0 + n1 * a1 + n2 * a2) / den;
-        if (with_sum) (*sum_out)[c] = ws;
-      }
+#pragma omp parallel for schedule(static) if (mesh_.size() >= kParallelThreshold)
+    for (std::size_t c = 0; c < mesh_.size(); ++c) {
+      const auto ijk = mesh_.ijk(c);
+      Divergence d;
+#if defined(__SSE2__)
+      if (!portable_)
+        d = divergence_sse2(ijk, f);
+      else
+#endif
+        d = divergence_portable(ijk, f);
+      out[c] = d.div;
+      if (with_sum) (*sum_out)[c] = d.sum;
     }
   }
 
  private:
-  static constexpr std::size_t kFields = 2 * D + 2;  // the most fields a sum packs
-  using Buffer = std::array<std::vector<double>, kFields>;
-  // This thread's candidate buffer, kept across calls (no allocation in a step once grown).
-  Buffer& thread_buffer() { return buffers_[static_cast<std::size_t>(omp_get_thread_num())]; }
-  // Called before a parallel region: one buffer per thread that may run it.
-  void ensure_buffers() {
-    const auto threads = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
-    if (buffers_.size() < threads) buffers_.resize(threads);
+  // The sorted arrays a centre's loop reads: positions x[k] (zero beyond D), the weight of the
+  // sum, V and the velocity components u[k] (zero beyond D; the divergence only).
+  struct Fields {
+    std::array<const double*, 3> x, u;
+    const double *wt, *vol;
+  };
+  Fields fields() const {
+    Fields f;
+    for (std::size_t k = 0; k < 3; ++k) {
+      const std::size_t kk = k < D ? k : 0;
+      f.x[k] = bins_.coord(static_cast<int>(kk)).data();
+      f.u[k] = sorted_[kk + 2].data();
+    }
+    f.wt = sorted_[0].data();
+    f.vol = sorted_[1].data();
+    return f;
   }
+  struct Divergence {
+    double div = 0, sum = 0;
+  };
 
-  // The centre of cell c as three coordinates (zero beyond D), for the loops below.
-  std::array<double, 3> centre3(std::size_t c) const {
-    const Vec<D> xc = mesh_.centre(c);
+  // The centre of cell ijk as three coordinates (zero beyond D).
+  std::array<double, 3> centre3(const std::array<int, D>& ijk) const {
     std::array<double, 3> x{};
-    for (int k = 0; k < D; ++k) x[static_cast<std::size_t>(k)] = xc[k];
+    for (int k = 0; k < D; ++k)
+      x[static_cast<std::size_t>(k)] =
+          centre_[static_cast<std::size_t>(k)][static_cast<std::size_t>(ijk[k])];
     return x;
   }
+
+  double sum_portable(const std::array<int, D>& ijk, const Fields& f) const {
+    const auto [c0, c1, c2] = centre3(ijk);
+    const auto& w = w_;
+    double s = 0;
+    bins_.for_each_range(ijk, [&](std::int32_t p0, std::int32_t p1) {
+#pragma omp simd reduction(+ : s)
+      for (std::int32_t p = p0; p < p1; ++p) {
+        const double r0 = c0 - f.x[0][p];
+        const double r1 = D > 1 ? c1 - f.x[1][p] : 0.0;
+        const double r2 = D > 2 ? c2 - f.x[2][p] : 0.0;
+        s += f.wt[p] * w.value(std::sqrt(r0 * r0 + r1 * r1 + r2 * r2));
+      }
+    });
+    return s;
+  }
+
+  Divergence divergence_portable(const std::array<int, D>& ijk, const Fields& f) const {
+    const auto [c0, c1, c2] = centre3(ijk);
+    const auto& w = w_;
+    double den = 0, g = 0, n0 = 0, n1 = 0, n2 = 0, a0 = 0, a1 = 0, a2 = 0, ws = 0;
+    bins_.for_each_range(ijk, [&](std::int32_t p0, std::int32_t p1) {
+#pragma omp simd reduction(+ : den, g, n0, n1, n2, a0, a1, a2, ws)
+      for (std::int32_t p = p0; p < p1; ++p) {
+        const double r0 = c0 - f.x[0][p];
+        const double r1 = D > 1 ? c1 - f.x[1][p] : 0.0;
+        const double r2 = D > 2 ? c2 - f.x[2][p] : 0.0;
+        const double r = std::sqrt(r0 * r0 + r1 * r1 + r2 * r2);
+        const double wr = w.value(r);
+        const double vol = f.vol[p];
+        const double vw = vol * wr;
+        ws += f.wt[p] * wr;
+        // grad_x W(x - r_b) = (dW/dr / r) (x - r_b); zero beyond the support and at r = 0.
+        const double fr = vol * w.derivative(r) / std::max(r, 1e-300);
+        const double v0 = f.u[0][p], v1 = D > 1 ? f.u[1][p] : 0.0, v2 = D > 2 ? f.u[2][p] : 0.0;
+        den += vw;
+        n0 += vw * v0;
+        n1 += vw * v1;
+        n2 += vw * v2;
+        g += fr * (r0 * v0 + r1 * v1 + r2 * v2);
+        a0 += fr * r0;
+        a1 += fr * r1;
+        a2 += fr * r2;
+      }
+    });
+    Divergence d;
+    if (den > 0) d.div = g - (n0 * a0 + n1 * a1 + n2 * a2) / den;
+    d.sum = ws;
+    return d;
+  }
+
+#if defined(__SSE2__)
+  // 1/sqrt(x) for two x in [kTinyQ2, kFarQ2], to round-off: the 12-bit estimate of rsqrtps (on x
+  // rounded to float, which the bounds keep normal) and three Newton steps
+  // y <- y (3/2 - x y^2 / 2), each squaring the relative error (3.7e-4, 2e-7, 6e-14, 1e-16).
+  static __m128d inv_sqrt2(__m128d x) {
+    __m128d y = _mm_cvtps_pd(_mm_rsqrt_ps(_mm_cvtpd_ps(x)));
+    const __m128d half_x = _mm_mul_pd(_mm_set1_pd(0.5), x), three_halves = _mm_set1_pd(1.5);
+    for (int step = 0; step < 3; ++step)
+      y = _mm_mul_pd(y, _mm_sub_pd(three_halves, _mm_mul_pd(half_x, _mm_mul_pd(y, y))));
+    return y;
+  }
+
+  // The bounds of q^2 = r^2 / h^2 given to inv_sqrt2. Beyond kFarQ2 (q = 4, well beyond the
+  // support q = 2) 1/q is that of q = 4, so q = q^2 / q stays >= 2 there and W and grad W are
+  // exactly zero, as far (and huge) as the point is. Below kTinyQ2 (a point within 1e-15 h of the
+  // centre: coincident to round-off) 1/q stays 1e15: q = q^2 / q is then even smaller (exactly 0
+  // at q^2 = 0), W = W(0) to round-off, and the factor (dW/dr / r) of grad W, which is finite at
+  // q -> 0 (dW/dr is linear in q there, zero at q = 0), stays finite.
+  static constexpr double kTinyQ2 = 1e-30, kFarQ2 = 16.0;
+
+  // For two candidates at squared distances q2 (units of h): W / C in `wq` (C the normalisation of
+  // eq. 2.4) and, when `gq` is given, (dW/dr / r) h^2 / C, the factor of the gradient
+  // grad_x W(x - r_b) = (dW/dr / r) (x - r_b). The same branch-free form as CubicSpline::value
+  // and derivative, W / C = (2 - q)_+^3 / 4 - (1 - q)_+^3, with q and 1/q from inv_sqrt2.
+  static void kernel2(__m128d q2, __m128d& wq, __m128d* gq) {
+    const __m128d y =
+        inv_sqrt2(_mm_min_pd(_mm_max_pd(q2, _mm_set1_pd(kTinyQ2)), _mm_set1_pd(kFarQ2)));
+    const __m128d q = _mm_mul_pd(q2, y), zero = _mm_setzero_pd();
+    const __m128d t = _mm_max_pd(_mm_sub_pd(_mm_set1_pd(2.0), q), zero);
+    const __m128d s = _mm_max_pd(_mm_sub_pd(_mm_set1_pd(1.0), q), zero);
+    const __m128d t2 = _mm_mul_pd(t, t), s2 = _mm_mul_pd(s, s);
+    wq = _mm_sub_pd(_mm_mul_pd(_mm_set1_pd(0.25), _mm_mul_pd(t2, t)), _mm_mul_pd(s2, s));
+    // dW/dr = (C / h) (3 (1 - q)_+^2 - 3/4 (2 - q)_+^2), and r = q h.
+    if (gq)
+      *gq = _mm_mul_pd(
+          _mm_sub_pd(_mm_mul_pd(_mm_set1_pd(3.0), s2), _mm_mul_pd(_mm_set1_pd(0.75), t2)), y);
+  }
+
+  // Calls body(p, mask) for the candidates of the cell ijk two at a time: the pair (p, p + 1)
+  // with mask all ones, or, at the odd end of a range, (p, beyond it) with the second lane's mask
+  // zero (the arrays' MeshBins::kPad keeps that read inside them).
+  template <class F>
+  void for_each_pair(const std::array<int, D>& ijk, F&& body) const {
+    alignas(16) static constexpr std::uint64_t kMask[2][2] = {{~0ULL, 0}, {~0ULL, ~0ULL}};
+    bins_.for_each_range(ijk, [&](std::int32_t p0, std::int32_t p1) {
+      for (std::int32_t p = p0; p < p1; p += 2)
+        body(p,
+             _mm_castsi128_pd(_mm_load_si128(reinterpret_cast<const __m128i*>(kMask[p + 1 < p1]))));
+    });
+  }
+
+  // The squared distances (units of h) and the distance vector from two candidates to the centre.
+  __m128d q2_of(const std::array<double, 3>& c, const Fields& f, std::int32_t p,
+                __m128d (&r)[3]) const {
+    __m128d r2 = _mm_setzero_pd();
+    for (int k = 0; k < D; ++k) {
+      const auto kk = static_cast<std::size_t>(k);
+      r[kk] = _mm_sub_pd(_mm_set1_pd(c[kk]), _mm_loadu_pd(f.x[kk] + p));
+      r2 = _mm_add_pd(r2, _mm_mul_pd(r[kk], r[kk]));
+    }
+    return _mm_mul_pd(r2, _mm_set1_pd(inv_h2_));
+  }
+
+  static double lanes_sum(__m128d v) { return _mm_cvtsd_f64(_mm_add_sd(v, _mm_unpackhi_pd(v, v))); }
+
+  double sum_sse2(const std::array<int, D>& ijk, const Fields& f) const {
+    const auto c = centre3(ijk);
+    __m128d s = _mm_setzero_pd();
+    for_each_pair(ijk, [&](std::int32_t p, __m128d mask) {
+      __m128d r[3];
+      __m128d wq;
+      kernel2(q2_of(c, f, p, r), wq, nullptr);
+      s = _mm_add_pd(s, _mm_mul_pd(_mm_and_pd(_mm_loadu_pd(f.wt + p), mask), wq));
+    });
+    return norm_ * lanes_sum(s);
+  }
+
+  Divergence divergence_sse2(const std::array<int, D>& ijk, const Fields& f) const {
+    const auto c = centre3(ijk);
+    // The sums of the portable loop without the constant factors C (of W) and C / h^2 (of
+    // dW/dr / r), applied once at the end.
+    __m128d den = _mm_setzero_pd(), g = den, ws = den;
+    __m128d n[3] = {den, den, den}, a[3] = {den, den, den};
+    for_each_pair(ijk, [&](std::int32_t p, __m128d mask) {
+      __m128d r[3];
+      __m128d wq, gq;
+      kernel2(q2_of(c, f, p, r), wq, &gq);
+      const __m128d vol = _mm_and_pd(_mm_loadu_pd(f.vol + p), mask);
+      const __m128d vw = _mm_mul_pd(vol, wq), fr = _mm_mul_pd(vol, gq);
+      ws = _mm_add_pd(ws, _mm_mul_pd(_mm_and_pd(_mm_loadu_pd(f.wt + p), mask), wq));
+      den = _mm_add_pd(den, vw);
+      __m128d ru = _mm_setzero_pd();
+      for (int k = 0; k < D; ++k) {
+        const auto kk = static_cast<std::size_t>(k);
+        const __m128d v = _mm_loadu_pd(f.u[kk] + p);
+        n[kk] = _mm_add_pd(n[kk], _mm_mul_pd(vw, v));
+        a[kk] = _mm_add_pd(a[kk], _mm_mul_pd(fr, r[kk]));
+        ru = _mm_add_pd(ru, _mm_mul_pd(r[kk], v));
+      }
+      g = _mm_add_pd(g, _mm_mul_pd(fr, ru));
+    });
+    Divergence d;
+    const double s = lanes_sum(den);
+    if (s > 0) {
+      double na = 0;
+      for (int k = 0; k < D; ++k)
+        na += lanes_sum(n[static_cast<std::size_t>(k)]) * lanes_sum(a[static_cast<std::size_t>(k)]);
+      // C cancels in U_S / S; G and G_1 carry C / h^2.
+      d.div = norm_ * inv_h2_ * (lanes_sum(g) - na / s);
+    }
+    d.sum = norm_ * lanes_sum(ws);
+    return d;
+  }
+#endif
 
   const AuxMesh<D>& mesh_;
   CubicSpline<D> w_;
   MeshBins<D> bins_;
+  double inv_h2_, norm_;
+  bool portable_ = false;
+  std::array<std::vector<double>, D> centre_;      // centre coordinates per axis
   std::array<std::vector<double>, D + 2> sorted_;  // per-point fields in bin order
-  std::vector<Buffer> buffers_;                    // per thread
 };
 
 }  // namespace sph

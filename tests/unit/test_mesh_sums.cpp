@@ -122,5 +122,87 @@ TEST(MeshSums, BitIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(d1, d2);
 }
 
+// The SSE2 loop (1/r from rsqrt and Newton steps) against the portable one (sqrt and division):
+// equal to round-off (1e-14 of the largest value) at every centre, on clouds like the
+// brute-force tests'.
+template <int D>
+void fast_equals_portable(double mesh_spacing, double h) {
+  const auto c = cloud<D>(3000, 2.5 * h, 11u + static_cast<unsigned>(D));
+  AuxMesh<D> mesh(c.domain, mesh_spacing, std::array<bool, D>{});
+  MeshSums<D> sums(mesh, CubicSpline<D>(h));
+  sums.bin(c.x);
+  std::vector<double> rho[2], div[2], div_rho[2];
+  for (int portable = 0; portable < 2; ++portable) {
+    sums.use_portable_loop(portable == 1);
+    sums.sum(c.m, rho[portable]);
+    sums.divergence_and_sum(c.m, c.rho, c.u, &c.m, div[portable], &div_rho[portable]);
+  }
+  double scale_rho = 0, scale_div = 0;
+  for (std::size_t cc = 0; cc < mesh.size(); ++cc) {
+    scale_rho = std::max(scale_rho, std::abs(rho[1][cc]));
+    scale_div = std::max(scale_div, std::abs(div[1][cc]));
+  }
+  for (std::size_t cc = 0; cc < mesh.size(); ++cc) {
+    EXPECT_NEAR(rho[0][cc], rho[1][cc], 1e-14 * scale_rho) << "D = " << D << ", cell " << cc;
+    EXPECT_NEAR(div_rho[0][cc], rho[1][cc], 1e-14 * scale_rho) << "D = " << D << ", cell " << cc;
+    EXPECT_NEAR(div[0][cc], div[1][cc], 1e-14 * scale_div) << "D = " << D << ", cell " << cc;
+  }
+}
+
+TEST(MeshSums, FastLoopEqualsPortableLoop) {
+  fast_equals_portable<1>(0.011, 0.013);
+  fast_equals_portable<2>(0.05, 0.04);
+  fast_equals_portable<2>(0.03, 0.045);
+  fast_equals_portable<3>(0.12, 0.1);
+}
+
+// A point exactly at a centre gives W(0) and no gradient (no NaN from 1/r), one at a distance
+// whose square is a denormal W(0) too, and points very far away (clamped into the outermost bins,
+// at distances whose square overflows a float) add exactly nothing, with either loop.
+TEST(MeshSums, PointAtACentreAndFarAwayPoints) {
+  Box<2> domain{Vec<2>(0.0, 0.0), Vec<2>(1.0, 1.0)};
+  AuxMesh<2> mesh(domain, 0.1, {false, false});
+  const CubicSpline<2> w(0.04);
+  MeshSums<2> sums(mesh, w);
+  const std::size_t c = 34, c_tiny = 77;  // cells (4, 3) and (7, 7)
+  const Vec<2> xc = mesh.centre(c);
+  std::vector<Vec<2>> x{xc,
+                        xc + Vec<2>(0.03, -0.05),
+                        mesh.centre(c_tiny) + Vec<2>(1e-160, 0.0),
+                        Vec<2>(1e30, 0.5),
+                        Vec<2>(-1e25, -1e25),
+                        Vec<2>(0.5, 1e21)};
+  const std::vector<double> m{1.0, 2.0, 3.0, 4.0, 5.0, 6.0}, rho(6, 1.0);
+  std::vector<Vec<2>> u{Vec<2>(1.0, 2.0), Vec<2>(-0.5, 0.25), Vec<2>(0.5, 0.5),
+                        Vec<2>(1.0, 1.0), Vec<2>(1.0, 1.0),   Vec<2>(1.0, 1.0)};
+  sums.bin(x);
+  for (int portable = 0; portable < 2; ++portable) {
+    sums.use_portable_loop(portable == 1);
+    std::vector<double> s, div, s2;
+    sums.sum(m, s);
+    sums.divergence_and_sum(m, rho, u, &m, div, &s2);
+    const Vec<2> r1 = xc - x[1];
+    const double d1 = r1.norm();
+    const double expect = w.value(0.0) + 2.0 * w.value(d1);
+    EXPECT_NEAR(s[c], expect, 1e-15 * expect) << "portable " << portable;
+    EXPECT_NEAR(s2[c], expect, 1e-15 * expect) << "portable " << portable;
+    // Shepard U_c from the two points; only the second one has a gradient.
+    const Vec<2> uc = (w.value(0.0) * u[0] + 2.0 * w.value(d1) * u[1]) / expect;
+    const double div_expect = 2.0 * (u[1] - uc).dot(w.gradient(r1, d1));
+    EXPECT_NEAR(div[c], div_expect, 1e-13 * std::abs(div_expect)) << "portable " << portable;
+    EXPECT_NEAR(s[c_tiny], 3.0 * w.value(0.0), 1e-15 * w.value(0.0)) << "portable " << portable;
+    EXPECT_EQ(div[c_tiny], 0.0) << "portable " << portable;
+    for (std::size_t cc = 0; cc < mesh.size(); ++cc) {
+      EXPECT_TRUE(std::isfinite(s[cc]) && std::isfinite(div[cc]) && std::isfinite(s2[cc]))
+          << "cell " << cc << ", portable " << portable;
+      // The outermost cells hold the far points in their bins' reach: exactly zero there.
+      if (cc != c && cc != c_tiny && (mesh.centre(cc) - x[1]).norm() >= w.support()) {
+        EXPECT_EQ(s[cc], 0.0) << "cell " << cc << ", portable " << portable;
+        EXPECT_EQ(div[cc], 0.0) << "cell " << cc << ", portable " << portable;
+      }
+    }
+  }
+}
+
 }  // namespace
 }  // namespace sph
