@@ -8,10 +8,10 @@
 // The order of the additions is fixed by the binning, so the sums are bit-identical whatever the
 // number of threads.
 //
-// With SSE2 (the x86-64 baseline) the loop is written with intrinsics, two candidates at a time:
-// the square root and the division of the portable loop (W needs r, grad W needs 1/r) were its
-// bottleneck, and both come from one approximate reciprocal square root refined in double (see
-// inv_sqrt2). Elsewhere the plain loop, the reference the tests compare the fast one with.
+// With SSE2 (the x86-64 baseline) the loop is written with intrinsics, two candidates at a time,
+// the odd end of a range masked off: the compiler's vectorisation of the plain loop over ranges
+// this short spends more in its scalar remainders (with branches in the kernel) than in the
+// vector part. Elsewhere the plain loop, the reference the tests compare the fast one with.
 #pragma once
 
 #include "aux_mesh.hpp"
@@ -204,41 +204,27 @@ class MeshSums {
   }
 
 #if defined(__SSE2__)
-  // 1/sqrt(x) for two x in [kTinyQ2, kFarQ2], to round-off: the 12-bit estimate of rsqrtps (on x
-  // rounded to float, which the bounds keep normal) and three Newton steps
-  // y <- y (3/2 - x y^2 / 2), each squaring the relative error (3.7e-4, 2e-7, 6e-14, 1e-16).
-  static __m128d inv_sqrt2(__m128d x) {
-    __m128d y = _mm_cvtps_pd(_mm_rsqrt_ps(_mm_cvtpd_ps(x)));
-    const __m128d half_x = _mm_mul_pd(_mm_set1_pd(0.5), x), three_halves = _mm_set1_pd(1.5);
-    for (int step = 0; step < 3; ++step)
-      y = _mm_mul_pd(y, _mm_sub_pd(three_halves, _mm_mul_pd(half_x, _mm_mul_pd(y, y))));
-    return y;
-  }
-
-  // The bounds of q^2 = r^2 / h^2 given to inv_sqrt2. Beyond kFarQ2 (q = 4, well beyond the
-  // support q = 2) 1/q is that of q = 4, so q = q^2 / q stays >= 2 there and W and grad W are
-  // exactly zero, as far (and huge) as the point is. Below kTinyQ2 (a point within 1e-15 h of the
-  // centre: coincident to round-off) 1/q stays 1e15: q = q^2 / q is then even smaller (exactly 0
-  // at q^2 = 0), W = W(0) to round-off, and the factor (dW/dr / r) of grad W, which is finite at
-  // q -> 0 (dW/dr is linear in q there, zero at q = 0), stays finite.
-  static constexpr double kTinyQ2 = 1e-30, kFarQ2 = 16.0;
-
   // For two candidates at squared distances q2 (units of h): W / C in `wq` (C the normalisation of
   // eq. 2.4) and, when `gq` is given, (dW/dr / r) h^2 / C, the factor of the gradient
   // grad_x W(x - r_b) = (dW/dr / r) (x - r_b). The same branch-free form as CubicSpline::value
-  // and derivative, W / C = (2 - q)_+^3 / 4 - (1 - q)_+^3, with q and 1/q from inv_sqrt2.
+  // and derivative, W / C = (2 - q)_+^3 / 4 - (1 - q)_+^3; zero beyond q = 2 (also for far points
+  // clamped into the outer bins, q as large as it gets, even infinite) and, for the gradient, at
+  // q = 0 (dW/dr is zero there: no 0/0).
+  // q and 1/q come from sqrtpd and divpd. An approximate reciprocal square root (rsqrtps on q^2 in
+  // float, 12 bits, and three Newton steps in double for full precision, giving 1/q and q = q^2/q
+  // without either) was measured slower, 2.2x in sum() and equal in the divergence: the divider
+  // runs beside the multiply and add pipes, the 12 extra multiplies and adds load those.
   static void kernel2(__m128d q2, __m128d& wq, __m128d* gq) {
-    const __m128d y =
-        inv_sqrt2(_mm_min_pd(_mm_max_pd(q2, _mm_set1_pd(kTinyQ2)), _mm_set1_pd(kFarQ2)));
-    const __m128d q = _mm_mul_pd(q2, y), zero = _mm_setzero_pd();
+    const __m128d q = _mm_sqrt_pd(q2), zero = _mm_setzero_pd();
     const __m128d t = _mm_max_pd(_mm_sub_pd(_mm_set1_pd(2.0), q), zero);
     const __m128d s = _mm_max_pd(_mm_sub_pd(_mm_set1_pd(1.0), q), zero);
     const __m128d t2 = _mm_mul_pd(t, t), s2 = _mm_mul_pd(s, s);
     wq = _mm_sub_pd(_mm_mul_pd(_mm_set1_pd(0.25), _mm_mul_pd(t2, t)), _mm_mul_pd(s2, s));
     // dW/dr = (C / h) (3 (1 - q)_+^2 - 3/4 (2 - q)_+^2), and r = q h.
     if (gq)
-      *gq = _mm_mul_pd(
-          _mm_sub_pd(_mm_mul_pd(_mm_set1_pd(3.0), s2), _mm_mul_pd(_mm_set1_pd(0.75), t2)), y);
+      *gq = _mm_div_pd(
+          _mm_sub_pd(_mm_mul_pd(_mm_set1_pd(3.0), s2), _mm_mul_pd(_mm_set1_pd(0.75), t2)),
+          _mm_max_pd(q, _mm_set1_pd(1e-300)));
   }
 
   // Calls body(p, mask) for the candidates of the cell ijk two at a time: the pair (p, p + 1)
@@ -257,12 +243,14 @@ class MeshSums {
   // The squared distances (units of h) and the distance vector from two candidates to the centre.
   __m128d q2_of(const std::array<double, 3>& c, const Fields& f, std::int32_t p,
                 __m128d (&r)[3]) const {
-    __m128d r2 = _mm_setzero_pd();
     for (int k = 0; k < D; ++k) {
       const auto kk = static_cast<std::size_t>(k);
       r[kk] = _mm_sub_pd(_mm_set1_pd(c[kk]), _mm_loadu_pd(f.x[kk] + p));
-      r2 = _mm_add_pd(r2, _mm_mul_pd(r[kk], r[kk]));
     }
+    __m128d r2 = _mm_mul_pd(r[0], r[0]);  // not 0 + r0^2: without -ffast-math that is an add
+    for (int k = 1; k < D; ++k)
+      r2 = _mm_add_pd(r2,
+                      _mm_mul_pd(r[static_cast<std::size_t>(k)], r[static_cast<std::size_t>(k)]));
     return _mm_mul_pd(r2, _mm_set1_pd(inv_h2_));
   }
 

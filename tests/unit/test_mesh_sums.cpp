@@ -122,8 +122,8 @@ TEST(MeshSums, BitIdenticalForOneAndTwoThreads) {
   EXPECT_EQ(d1, d2);
 }
 
-// The SSE2 loop (1/r from rsqrt and Newton steps) against the portable one (sqrt and division):
-// equal to round-off (1e-14 of the largest value) at every centre, on clouds like the
+// The SSE2 loop (two candidates at a time, constant factors out of the sums) against the portable
+// one: equal to round-off (1e-14 of the largest value) at every centre, on clouds like the
 // brute-force tests'.
 template <int D>
 void fast_equals_portable(double mesh_spacing, double h) {
