@@ -14,6 +14,7 @@
 #pragma once
 
 #include "aux_mesh.hpp"
+#include "cell_list.hpp"
 
 #include <algorithm>
 #include <array>
@@ -81,6 +82,9 @@ class MeshBins {
     const std::size_t n = x.size();
     bin_of_.resize(n);
     std::fill(start_.begin(), start_.end(), 0);
+    // The per-point passes run in parallel (each writes its own elements: the same result for any
+    // number of threads); the counts and the placement stay serial, which keeps the sort stable.
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
     for (std::size_t i = 0; i < n; ++i) {
       std::int64_t b = 0;
       for (int k = 0; k < D; ++k) {
@@ -89,8 +93,8 @@ class MeshBins {
         b += v * stride_[k];
       }
       bin_of_[i] = static_cast<std::int32_t>(b);
-      ++start_[static_cast<std::size_t>(b) + 1];
     }
+    for (std::size_t i = 0; i < n; ++i) ++start_[static_cast<std::size_t>(bin_of_[i]) + 1];
     for (std::size_t b = 1; b < start_.size(); ++b) start_[b] += start_[b - 1];
     order_.resize(n);
     fill_.assign(start_.begin(), start_.end() - 1);
@@ -99,9 +103,11 @@ class MeshBins {
           static_cast<std::int32_t>(i);
     for (int k = 0; k < D; ++k) {
       coord_[k].resize(n + kPad);
-      for (std::size_t p = 0; p < n; ++p) coord_[k][p] = x[static_cast<std::size_t>(order_[p])][k];
       std::fill(coord_[k].begin() + static_cast<std::ptrdiff_t>(n), coord_[k].end(), 0.0);
     }
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+    for (std::size_t p = 0; p < n; ++p)
+      for (int k = 0; k < D; ++k) coord_[k][p] = x[static_cast<std::size_t>(order_[p])][k];
   }
 
   // The per-point arrays in sorted order (coord, sorted) hold kPad zeros past the last point, so
@@ -119,6 +125,7 @@ class MeshBins {
   void sorted(const std::vector<T>& in, std::vector<T>& out) const {
     const std::size_t n = order_.size();
     out.resize(n + kPad);
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
     for (std::size_t p = 0; p < n; ++p) out[p] = in[static_cast<std::size_t>(order_[p])];
     std::fill(out.begin() + static_cast<std::ptrdiff_t>(n), out.end(), T{});
   }
