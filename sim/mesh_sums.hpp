@@ -63,17 +63,15 @@ class MeshSums {
     bins_.sorted(weight, sorted_[0]);
     const Fields f = fields();
     out.assign(mesh_.size(), 0.0);
-#pragma omp parallel for schedule(static) if (mesh_.size() >= kParallelThreshold)
-    for (std::size_t c = 0; c < mesh_.size(); ++c) {
-      const auto ijk = mesh_.ijk(c);
+    for_each_cell([&](std::size_t c, const std::array<int, D>& ijk) {
 #if defined(__SSE2__)
       if (!portable_) {
         out[c] = sum_sse2(ijk, f);
-        continue;
+        return;
       }
 #endif
       out[c] = sum_portable(ijk, f);
-    }
+    });
   }
 
   // out[c] = sum_b V_b (U_b - U_c) . grad W(x_c - r_b), V_b = m_b / rho_b, in one pass: with
@@ -108,22 +106,38 @@ class MeshSums {
     const Fields f = fields();
     out.assign(mesh_.size(), 0.0);
     if (with_sum) sum_out->assign(mesh_.size(), 0.0);
-#pragma omp parallel for schedule(static) if (mesh_.size() >= kParallelThreshold)
-    for (std::size_t c = 0; c < mesh_.size(); ++c) {
-      const auto ijk = mesh_.ijk(c);
+    for_each_cell([&](std::size_t c, const std::array<int, D>& ijk) {
       Divergence d;
 #if defined(__SSE2__)
       if (!portable_)
-        d = divergence_sse2(ijk, f);
+        d = with_sum ? divergence_sse2<true>(ijk, f) : divergence_sse2<false>(ijk, f);
       else
 #endif
         d = divergence_portable(ijk, f);
       out[c] = d.div;
       if (with_sum) (*sum_out)[c] = d.sum;
-    }
+    });
   }
 
  private:
+  // Calls f(c, ijk) for every cell c of the mesh (ijk its indices), in parallel over blocks of
+  // consecutive cells, each centre's sum on one thread. Within a block the indices are stepped
+  // along: AuxMesh::ijk's integer divisions for every cell cost as much as a tenth of sum().
+  template <class F>
+  void for_each_cell(F&& f) const {
+    constexpr std::size_t kBlock = 64;
+    const std::size_t n = mesh_.size(), blocks = (n + kBlock - 1) / kBlock;
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+    for (std::size_t blk = 0; blk < blocks; ++blk) {
+      const std::size_t c1 = std::min(n, (blk + 1) * kBlock);
+      auto ijk = mesh_.ijk(blk * kBlock);
+      for (std::size_t c = blk * kBlock; c < c1; ++c) {
+        f(c, ijk);
+        for (int k = 0; k < D && ++ijk[k] == mesh_.cells(k); ++k) ijk[k] = 0;
+      }
+    }
+  }
+
   // The sorted arrays a centre's loop reads: positions x[k] (zero beyond D), the weight of the
   // sum, V and the velocity components u[k] (zero beyond D; the divergence only).
   struct Fields {
@@ -269,6 +283,8 @@ class MeshSums {
     return norm_ * lanes_sum(s);
   }
 
+  // WithSum: also the sum of the weight (skipped, with its load, for divergence() alone).
+  template <bool WithSum>
   Divergence divergence_sse2(const std::array<int, D>& ijk, const Fields& f) const {
     const auto c = centre3(ijk);
     // The sums of the portable loop without the constant factors C (of W) and C / h^2 (of
@@ -281,7 +297,8 @@ class MeshSums {
       kernel2(q2_of(c, f, p, r), wq, &gq);
       const __m128d vol = _mm_and_pd(_mm_loadu_pd(f.vol + p), mask);
       const __m128d vw = _mm_mul_pd(vol, wq), fr = _mm_mul_pd(vol, gq);
-      ws = _mm_add_pd(ws, _mm_mul_pd(_mm_and_pd(_mm_loadu_pd(f.wt + p), mask), wq));
+      if constexpr (WithSum)
+        ws = _mm_add_pd(ws, _mm_mul_pd(_mm_and_pd(_mm_loadu_pd(f.wt + p), mask), wq));
       den = _mm_add_pd(den, vw);
       __m128d ru = _mm_setzero_pd();
       for (int k = 0; k < D; ++k) {
