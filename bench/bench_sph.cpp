@@ -18,7 +18,9 @@
 //   BM_MeshDensity    the SPH density at the auxiliary-mesh cell centres (eq. 3.5), MeshSums
 //                     (binning included); BM_MeshDensityCellList the same through the cell list
 //   BM_MeshDivergence the SPH divergence at the cell centres (MeshSums, one pass with the Shepard
-//                     U_c): the right-hand side of eq. (3.4)
+//                     U_c): the right-hand side of eq. (3.4); BM_MeshDivergenceAndSum with the
+//                     mesh density in the same pass (MeshSums::divergence_and_sum, the
+//                     projection's)
 //   BM_MeshGradient   AuxMesh::gradient + interpolate at every particle (the corrections' way back)
 //   BM_PoissonBackSub one PoissonSolver::solve with the constant factor (eq. 3.4, every step);
 //                     per_particle is per mesh cell (N^2 cells, as many as particles)
@@ -288,6 +290,20 @@ void BM_MeshDivergence(benchmark::State& state) {
   per_particle(state, f.pairs.n_real);
 }
 
+// The divergence with the mesh density in the same pass, as the solver's projection calls it.
+void BM_MeshDivergenceAndSum(benchmark::State& state) {
+  auto& f = cached<MeshFixture>(static_cast<int>(state.range(0)));
+  std::vector<double> out, rho;
+  for (auto _ : state) {
+    f.sums.bin(f.pairs.x);
+    f.sums.divergence_and_sum(f.pairs.m, f.pairs.rho, f.pairs.u, &f.pairs.m, out, &rho);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::DoNotOptimize(rho.data());
+    benchmark::ClobberMemory();
+  }
+  per_particle(state, f.pairs.n_real);
+}
+
 void BM_MeshGradient(benchmark::State& state) {
   auto& f = cached<MeshFixture>(static_cast<int>(state.range(0)));
   const auto& pf = f.pairs;
@@ -418,6 +434,7 @@ BENCHMARK(BM_MeshBin)->Apply(Sizes);
 BENCHMARK(BM_MeshDensity)->Apply(Sizes);
 BENCHMARK(BM_MeshDensityCellList)->Apply(Sizes);
 BENCHMARK(BM_MeshDivergence)->Apply(Sizes);
+BENCHMARK(BM_MeshDivergenceAndSum)->Apply(Sizes);
 BENCHMARK(BM_MeshGradient)->Apply(Sizes);
 BENCHMARK(BM_PoissonBackSub)->Apply(Sizes);
 BENCHMARK(BM_PoissonPcg)->Apply(Sizes);
