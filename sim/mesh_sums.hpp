@@ -25,8 +25,6 @@
 #include <cstdint>
 #include <vector>
 
-#include <omp.h>
-
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -227,8 +225,8 @@ class MeshSums {
   // q = 0 (dW/dr is zero there: no 0/0).
   // q and 1/q come from sqrtpd and divpd. An approximate reciprocal square root (rsqrtps on q^2 in
   // float, 12 bits, and three Newton steps in double for full precision, giving 1/q and q = q^2/q
-  // without either) was measured slower, 2.2x in sum() and equal in the divergence: the divider
-  // runs beside the multiply and add pipes, the 12 extra multiplies and adds load those.
+  // without either) was measured slower here, by 2.2x in sum() and 1.7x in the divergence: the
+  // divider runs beside the multiply and add pipes, which the 13 extra multiplies and adds load.
   static void kernel2(__m128d q2, __m128d& wq, __m128d* gq) {
     const __m128d q = _mm_sqrt_pd(q2), zero = _mm_setzero_pd();
     const __m128d t = _mm_max_pd(_mm_sub_pd(_mm_set1_pd(2.0), q), zero);
@@ -300,13 +298,13 @@ class MeshSums {
       if constexpr (WithSum)
         ws = _mm_add_pd(ws, _mm_mul_pd(_mm_and_pd(_mm_loadu_pd(f.wt + p), mask), wq));
       den = _mm_add_pd(den, vw);
-      __m128d ru = _mm_setzero_pd();
+      __m128d ru;  // (x_c - r_b) . U_b
       for (int k = 0; k < D; ++k) {
         const auto kk = static_cast<std::size_t>(k);
         const __m128d v = _mm_loadu_pd(f.u[kk] + p);
         n[kk] = _mm_add_pd(n[kk], _mm_mul_pd(vw, v));
         a[kk] = _mm_add_pd(a[kk], _mm_mul_pd(fr, r[kk]));
-        ru = _mm_add_pd(ru, _mm_mul_pd(r[kk], v));
+        ru = k == 0 ? _mm_mul_pd(r[kk], v) : _mm_add_pd(ru, _mm_mul_pd(r[kk], v));
       }
       g = _mm_add_pd(g, _mm_mul_pd(fr, ru));
     });
