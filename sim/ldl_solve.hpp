@@ -47,16 +47,24 @@ class LdlSolve {
     std::int32_t first, last;  // columns first..last: one subtree, last its root
   };
   void partition(const std::vector<std::int32_t>& parent);
-  void forward_task(std::size_t t, const double* b);
-  void backward_task(std::size_t t, double* x);
-  void backward_column(std::int32_t j);
+  template <class V, class I>
+  void solve_with(const V* val, const I* row, std::span<const double> b, std::span<double> x);
+  template <class V, class I>
+  void forward_task(std::size_t t, const double* b, const V* val, const I* row);
+  template <class V, class I>
+  void backward_task(std::size_t t, double* x, const V* val, const I* row);
+  template <class V, class I>
+  void backward_column(std::int32_t j, const V* val, const I* row);
 
   std::int32_t n_ = 0;
   std::vector<std::int32_t> perm_;
   // Off-diagonal entries of column j: [start_[j], split_[j]) in rows of the same task (or, for a
   // top column, all of them), [split_[j], start_[j + 1]) in top rows. Sorted by row.
+  // The rows in 16 bits (row16_) when there are at most 65 536 columns, else in row_.
   std::vector<std::int32_t> start_, split_, row_;
+  std::vector<std::uint16_t> row16_;
   std::vector<double> val_, diag_;
+
   // Where each source entry goes in val_ (for update_values): val_[k] = x[p[col] + src_[k]].
   std::vector<std::int32_t> src_;
   std::vector<Task> tasks_;                  // largest first

@@ -114,6 +114,8 @@ void check_against_cholmod(int nx, int ny, int ordering, bool expect_tasks) {
 }
 
 TEST(LdlSolve, EqualsCholmodOnAGrid) { check_against_cholmod(120, 90, CHOLMOD_METIS, true); }
+// More than 65 536 columns: the rows in 32 bits instead of 16.
+TEST(LdlSolve, EqualsCholmodOnALargeGrid) { check_against_cholmod(300, 230, CHOLMOD_METIS, true); }
 // A tridiagonal matrix in its natural order: the tree is a chain, solved in one serial sweep.
 TEST(LdlSolve, EqualsCholmodOnAChain) { check_against_cholmod(500, 1, CHOLMOD_NATURAL, false); }
 // Without the postorder the subtrees need not be contiguous: serial, still exact.
