@@ -8,7 +8,9 @@
 
 #include "types.hpp"
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <memory>
 #include <span>
@@ -77,7 +79,7 @@ class AuxMesh {
 
   Box<D> domain_;
   std::array<int, D> n_{};
-  std::array<double, D> dx_{};
+  std::array<double, D> dx_{}, inv_dx_{};
   std::array<bool, D> periodic_{};
   std::array<std::array<bool, 2>, D> dirichlet_{};
   std::array<std::size_t, D> stride_{};
@@ -132,5 +134,159 @@ class PoissonSolver {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// ------------------------------------------------------------------------------------------------
+// The interpolation from the mesh to a point, defined here so that the loops over the particles
+// (every correction's way back, twice per step) inline it.
+
+// Inlined into the callers' loops (the references then live in registers: as calls they were a
+// third of the interpolation's time, BM_MeshGradient).
+template <int D>
+[[gnu::always_inline]] inline void AuxMesh<D>::centre_bracket(int axis, double xa, int& i0, int& i1,
+                                                              double& w0, double& w1) const {
+  const int n = n_[axis];
+  double s = (xa - domain_.lo[axis]) * inv_dx_[axis] - 0.5;  // in cells, 0 at the first centre
+  if (periodic_[axis]) {
+    const double fl = std::floor(s);
+    const double t = s - fl;
+    long k = static_cast<long>(fl) % n;
+    if (k < 0) k += n;
+    i0 = static_cast<int>(k);
+    i1 = (i0 + 1 == n) ? 0 : i0 + 1;
+    w0 = 1.0 - t;
+    w1 = t;
+    return;
+  }
+  // Dirichlet face: between the face and the outermost centre the field runs linearly from zero
+  // (as with a ghost cell holding minus the outermost value), beyond the face it is zero.
+  if (s < 0.0 && dirichlet_[axis][0]) {
+    i0 = i1 = 0;
+    w0 = std::max(0.0, 1.0 + 2.0 * s);
+    w1 = 0.0;
+    return;
+  }
+  if (s > n - 1 && dirichlet_[axis][1]) {
+    i0 = i1 = n - 1;
+    w0 = std::max(0.0, 1.0 - 2.0 * (s - (n - 1)));
+    w1 = 0.0;
+    return;
+  }
+  // Wall: mirror continuation (zero normal derivative) = constant beyond the outermost centres.
+  s = std::clamp(s, 0.0, static_cast<double>(n - 1));
+  i0 = std::min(static_cast<int>(s), std::max(n - 2, 0));
+  i1 = std::min(i0 + 1, n - 1);
+  w1 = s - i0;
+  w0 = 1.0 - w1;
+}
+
+template <int D>
+[[gnu::always_inline]] inline void AuxMesh<D>::face_bracket(int axis, double xa, int& k0,
+                                                            double& t) const {
+  const int n = n_[axis];
+  double s = (xa - domain_.lo[axis]) * inv_dx_[axis];  // face k sits at s = k
+  if (periodic_[axis]) {
+    s -= n * std::floor(s / n);  // into [0, n]
+  } else {
+    s = std::clamp(s, 0.0, static_cast<double>(n));
+  }
+  k0 = std::clamp(static_cast<int>(s), 0, n - 1);
+  t = std::clamp(s - k0, 0.0, 1.0);
+}
+
+template <int D>
+double AuxMesh<D>::interpolate(std::span<const double> field, const Vec<D>& x) const {
+  std::array<std::array<std::size_t, 2>, D> off{};
+  std::array<std::array<double, 2>, D> wt{};
+  for (int a = 0; a < D; ++a) {
+    int i0 = 0, i1 = 0;
+    centre_bracket(a, x[a], i0, i1, wt[a][0], wt[a][1]);
+    off[a] = {static_cast<std::size_t>(i0) * stride_[a], static_cast<std::size_t>(i1) * stride_[a]};
+  }
+  return interpolate(field, off, wt);
+}
+
+template <int D>
+double AuxMesh<D>::interpolate(std::span<const double> field,
+                               const std::array<std::array<std::size_t, 2>, D>& off,
+                               const std::array<std::array<double, 2>, D>& wt) const {
+  double sum = 0.0;
+  for (int corner = 0; corner < (1 << D); ++corner) {
+    double w = 1.0;
+    std::size_t id = 0;
+    for (int a = 0; a < D; ++a) {
+      const int bit = (corner >> a) & 1;
+      w *= wt[a][bit];
+      id += off[a][bit];
+    }
+    sum += w * field[id];
+  }
+  return sum;
+}
+
+template <int D>
+Vec<D> AuxMesh<D>::gradient(std::span<const double> field, const Vec<D>& x) const {
+  return flux(field, {}, x);
+}
+
+template <int D>
+Vec<D> AuxMesh<D>::flux(std::span<const double> field, std::span<const double> beta,
+                        const Vec<D>& x, double* value) const {
+  const bool weighted = !beta.empty();
+  auto harmonic = [](double a, double b) { return 2.0 * a * b / (a + b); };
+  // Centre brackets of every axis (used across the component's own axis).
+  std::array<std::array<std::size_t, 2>, D> off{};
+  std::array<std::array<double, 2>, D> wc{};
+  for (int a = 0; a < D; ++a) {
+    int i0 = 0, i1 = 0;
+    centre_bracket(a, x[a], i0, i1, wc[a][0], wc[a][1]);
+    off[a] = {static_cast<std::size_t>(i0) * stride_[a], static_cast<std::size_t>(i1) * stride_[a]};
+  }
+  if (value) *value = interpolate(field, off, wc);  // the same brackets as interpolate(field, x)
+  Vec<D> g = Vec<D>::Zero();
+  for (int a = 0; a < D; ++a) {
+    const int n = n_[a];
+    int k0 = 0;
+    double tf = 0.0;
+    face_bracket(a, x[a], k0, tf);
+    const double inv_dx = inv_dx_[a];
+    const std::size_t st = stride_[a];
+    double sum = 0.0;
+    for (int corner = 0; corner < (1 << D); ++corner) {
+      double w = 1.0;
+      std::size_t base = 0;
+      int k = k0;
+      for (int b = 0; b < D; ++b) {
+        const int bit = (corner >> b) & 1;
+        if (b == a) {
+          w *= bit ? tf : 1.0 - tf;
+          k += bit;
+        } else {
+          w *= wc[b][bit];
+          base += off[b][bit];
+        }
+      }
+      if (w == 0.0) continue;
+      double fg = 0.0;  // face gradient; zero on a wall face
+      if (periodic_[a]) {
+        const int kp = (k == n) ? 0 : k;
+        const int km = (k == 0) ? n - 1 : k - 1;
+        fg = (field[base + kp * st] - field[base + km * st]) * inv_dx;
+        if (weighted) fg *= harmonic(beta[base + kp * st], beta[base + km * st]);
+      } else if (k > 0 && k < n) {
+        fg = (field[base + k * st] - field[base + (k - 1) * st]) * inv_dx;
+        if (weighted) fg *= harmonic(beta[base + k * st], beta[base + (k - 1) * st]);
+      } else if (k == 0 && dirichlet_[a][0]) {
+        fg = 2.0 * field[base] * inv_dx;  // (phi_0 - (-phi_0)) / dx
+        if (weighted) fg *= beta[base];
+      } else if (k == n && dirichlet_[a][1]) {
+        fg = -2.0 * field[base + (n - 1) * st] * inv_dx;
+        if (weighted) fg *= beta[base + (n - 1) * st];
+      }
+      sum += w * fg;
+    }
+    g[a] = sum;
+  }
+  return g;
+}
 
 }  // namespace sph
