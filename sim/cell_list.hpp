@@ -15,6 +15,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 namespace sph {
@@ -137,7 +138,10 @@ class CellList {
         const Pair* list = row_pairs_[ur].data();
         for (std::size_t e = 0; e < row_count_[ur]; ++e) {
           const Pair& pr = list[e];
-          f(pr.a, pr.b, Vec<D>(x[pr.a] - x[pr.b]), pr.r);
+          if constexpr (std::is_invocable_v<F&, std::int32_t, std::int32_t, double>)
+            f(pr.a, pr.b, pr.r);  // an evaluator that needs no separation vector
+          else
+            f(pr.a, pr.b, Vec<D>(x[pr.a] - x[pr.b]), pr.r);
         }
       }
     }

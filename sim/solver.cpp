@@ -215,8 +215,12 @@ void Solver<D>::compute_accelerations() {
   const std::size_t n = ps_.size();
   acc_.assign(n, Vec<D>::Zero());
   const double eta2 = params_.eta2_factor * params_.h * params_.h;
-  for_each_pair(MomentumSum<D>{kernel_, ext_u_, ext_m_, ext_rho_, ext_p_, ext_mu_, acc_, n, eta2,
-                               params_.scheme == Scheme::Wcsph});
+  const MomentumSum<D> momentum{kernel_, ext_u_, ext_m_, ext_rho_, ext_p_,
+                                ext_mu_, acc_,   n,      eta2,     params_.scheme == Scheme::Wcsph};
+  if (momentum.with_pressure)
+    for_each_pair(momentum);
+  else
+    for_each_pair(ViscousSum<D>{momentum});
   if (params_.body_force_field) {
     for (std::size_t a = 0; a < n; ++a) acc_[a] += params_.body_force_field(ps_.r[a], time_);
   } else if (corrector_ && !multiphase_) {

@@ -21,7 +21,8 @@ struct DensitySum {
   std::size_t n_real;
   bool number_density;
 
-  void operator()(int a, int b, const Vec<D>&, double r) const {
+  void operator()(int a, int b, const Vec<D>&, double r) const { (*this)(a, b, r); }
+  void operator()(int a, int b, double r) const {
     const double wab = w.value(r);
     sum[a] += number_density ? wab : m[b] * wab;
     if (static_cast<std::size_t>(b) < n_real) sum[b] += number_density ? wab : m[a] * wab;
@@ -45,20 +46,33 @@ struct MomentumSum {
   bool with_pressure;
 
   void operator()(int a, int b, const Vec<D>& rab, double r) const {
-    const Vec<D> uab = u[a] - u[b];
-    const double rho_a = rho[a], rho_b = rho[b];
-    // r_ab . grad_a W_ab = r dW/dr: the viscous term needs no gradient vector (one division per
-    // pair instead of two: the incompressible schemes have no pressure term here).
-    const double dwdr = w.derivative(r);
-    // Per unit mass of the partner: acc_a += m_b * term, acc_b -= m_a * term (F_ab = -F_ba).
-    Vec<D> term = ((mu[a] + mu[b]) * (r * dwdr) / (rho_a * rho_b * (r * r + eta2))) * uab;
+    Vec<D> term = viscous(a, b, r);
     if (with_pressure)
-      term -= (p[a] / (rho_a * rho_a) + p[b] / (rho_b * rho_b)) * w.gradient(rab, r);
-    acc[a] += m[b] * term;
-    if (static_cast<std::size_t>(b) < n_real) {
-      acc[b] -= m[a] * term;
-    }
+      term -= (p[a] / (rho[a] * rho[a]) + p[b] / (rho[b] * rho[b])) * w.gradient(rab, r);
+    add(a, b, term);
   }
+
+  // Morris's term per unit mass of the partner, (mu_a + mu_b) (r_ab . grad_a W_ab) U_ab /
+  // (rho_a rho_b (r_ab^2 + eta^2)), with r_ab . grad_a W_ab = r dW/dr: no gradient vector needed
+  // (one division per pair instead of two).
+  Vec<D> viscous(int a, int b, double r) const {
+    const Vec<D> uab = u[a] - u[b];
+    return ((mu[a] + mu[b]) * (r * w.derivative(r)) / (rho[a] * rho[b] * (r * r + eta2))) * uab;
+  }
+  // acc_a += m_b * term, acc_b -= m_a * term (F_ab = -F_ba).
+  void add(int a, int b, const Vec<D>& term) const {
+    acc[a] += m[b] * term;
+    if (static_cast<std::size_t>(b) < n_real) acc[b] -= m[a] * term;
+  }
+};
+
+// The momentum equation's pair terms without the pressure term (the incompressible schemes: the
+// projection carries the pressure): called without the separation vector, which the pair list's
+// replay then need not load (CellList::for_each_listed_pair).
+template <int D>
+struct ViscousSum {
+  MomentumSum<D> sum;
+  void operator()(int a, int b, double r) const { sum.add(a, b, sum.viscous(a, b, r)); }
 };
 
 }  // namespace sph
