@@ -143,7 +143,9 @@ class IncompressibleCorrector {
       if (!s_.neighbourhood_current_) s_.build_neighbourhood();
       mesh_rho_n();
     }
-    s_.build_neighbourhood();  // at r~
+    // At r~: only the mesh sums use this neighbourhood (positions and masses; the velocities,
+    // densities and pressures of the ghosts are not needed before the rebuild at r^{n+1}).
+    s_.build_neighbourhood(s_.open_sides_.empty());
     rhs_.resize(mesh_.size());
     beta_.resize(mesh_.size());
     if (multiphase_) {

@@ -87,7 +87,7 @@ template <int D>
 Solver<D>::~Solver() = default;
 
 template <int D>
-void Solver<D>::build_neighbourhood() {
+void Solver<D>::build_neighbourhood(bool positions_only) {
   PartTimer timer(timings_, StepPart::Neighbourhood);
   build_ghosts<D>(ps_.r, params_.domain, params_.sides, kernel_.support(), ghosts_);
   const std::size_t n = ps_.size(), ng = ghosts_.size(), nt = n + ng;
@@ -102,7 +102,7 @@ void Solver<D>::build_neighbourhood() {
   std::copy(ps_.m.begin(), ps_.m.end(), ext_m_.begin());
   for (std::size_t g = 0; g < ng; ++g) ext_m_[n + g] = ps_.m[ghosts_.source[g]];
   // Scalars carried over from the last density / pressure evaluation until they are recomputed.
-  for (std::size_t i = 0; i < nt; ++i) {
+  for (std::size_t i = 0; i < nt && !positions_only; ++i) {
     const std::size_t src = i < n ? i : static_cast<std::size_t>(ghosts_.source[i - n]);
     ext_rho_[i] = ps_.rho[src];
     ext_p_[i] = ps_.p[src];
@@ -115,7 +115,7 @@ void Solver<D>::build_neighbourhood() {
       ext_v0_[i] = ps_.m[src] / phase_rho0(ps_.phase[src]);
     }
   }
-  refresh_ghost_velocities();
+  if (!positions_only) refresh_ghost_velocities();
   neighbourhood_current_ = true;
   ++neighbourhood_version_;
 }

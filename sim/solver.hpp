@@ -220,7 +220,9 @@ class Solver {
   std::vector<Vec<D>> interpolate_velocity(const std::vector<Vec<D>>& points);
 
  private:
-  void build_neighbourhood();  // ghosts, extended arrays and cell list at the current ps_.r
+  // Ghosts and extended arrays at the current ps_.r (the cell list on first use). With
+  // `positions_only`, only positions, masses and reference volumes: enough for the mesh sums.
+  void build_neighbourhood(bool positions_only = false);
   // Runs f over the pairs of the current neighbourhood (CellList::for_each_pair's contract), from
   // the pair list, which is built on the first call per neighbourhood.
   template <class F>
