@@ -25,7 +25,8 @@
 //   BM_PoissonBackSub one PoissonSolver::solve with the constant factor (eq. 3.4, every step);
 //                     per_particle is per mesh cell (N^2 cells, as many as particles)
 //   BM_PoissonPcg     one PCG solve of the variable-coefficient problem (eq. 3.12, every step of
-//                     projection-density), beta = 1 +- 5 %, constant factor as preconditioner
+//                     projection-density), beta = 1 +- 5 %, constant factor as preconditioner,
+//                     stopped at the solver's default tolerance (scheme.poisson_tolerance)
 //   BM_Step/<N>/<s>   one Solver<2>::step(), s = 0 wcsph (c = 10), 1 projection,
 //                     2 projection-density; the solver keeps running across iterations.
 // The mesh sums run the solver's own MeshSums (sim/mesh_sums.hpp).
@@ -362,6 +363,8 @@ void BM_PoissonBackSub(benchmark::State& state) {
 void BM_PoissonPcg(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   auto& f = cached<PoissonFixture>(n, true);  // the constant factor is the preconditioner
+  // The solver's tolerance (scheme.poisson_tolerance's default), not the class default 1e-10.
+  f.solver.set_cg_tolerance(sph::SolverParams<2>{}.poisson_tolerance);
   const std::vector<std::vector<double>> betas = {random_field(f.mesh.size(), 0.95, 1.05, 2),
                                                   random_field(f.mesh.size(), 0.95, 1.05, 3)};
   std::size_t k = 0;

@@ -18,7 +18,9 @@
 // Factor reuse. The unit-coefficient matrix M1 is analysed and factored once; a constant beta is
 // M = beta M1, so it only scales the back-substitution. A variable beta (eq. 3.12: rho^n / rho0)
 // either refactors numerically on the same symbolic analysis (a second factor, Refactor) or runs
-// conjugate gradients preconditioned with mean(beta) M1 (PreconditionedCG).
+// conjugate gradients preconditioned with mean(beta) M1 (PreconditionedCG). The back-substitutions
+// with a simplicial factor run on both cores (LdlSolve, ldl_solve.hpp); a supernodal factor stays
+// with cholmod_solve2.
 #include "aux_mesh.hpp"
 
 #include "cell_list.hpp"  // kParallelThreshold

@@ -72,6 +72,9 @@ class AuxMesh {
   void centre_bracket(int axis, double xa, int& i0, int& i1, double& w0, double& w1) const;
   // Face bracket: faces k0 and k0 + 1 (face k at lo + k dx, 0 <= k <= n) and the weight of k0 + 1.
   void face_bracket(int axis, double xa, int& k0, double& t) const;
+  // The centre brackets of every axis: cell offsets (index times stride) and weights.
+  void centre_brackets(const Vec<D>& x, std::array<std::array<std::size_t, 2>, D>& off,
+                       std::array<std::array<double, 2>, D>& wt) const;
   // interpolate() from the centre brackets of every axis (cell offsets and weights).
   double interpolate(std::span<const double> field,
                      const std::array<std::array<std::size_t, 2>, D>& off,
@@ -194,14 +197,21 @@ template <int D>
 }
 
 template <int D>
-double AuxMesh<D>::interpolate(std::span<const double> field, const Vec<D>& x) const {
-  std::array<std::array<std::size_t, 2>, D> off{};
-  std::array<std::array<double, 2>, D> wt{};
+[[gnu::always_inline]] inline void AuxMesh<D>::centre_brackets(
+    const Vec<D>& x, std::array<std::array<std::size_t, 2>, D>& off,
+    std::array<std::array<double, 2>, D>& wt) const {
   for (int a = 0; a < D; ++a) {
     int i0 = 0, i1 = 0;
     centre_bracket(a, x[a], i0, i1, wt[a][0], wt[a][1]);
     off[a] = {static_cast<std::size_t>(i0) * stride_[a], static_cast<std::size_t>(i1) * stride_[a]};
   }
+}
+
+template <int D>
+double AuxMesh<D>::interpolate(std::span<const double> field, const Vec<D>& x) const {
+  std::array<std::array<std::size_t, 2>, D> off{};
+  std::array<std::array<double, 2>, D> wt{};
+  centre_brackets(x, off, wt);
   return interpolate(field, off, wt);
 }
 
@@ -236,11 +246,7 @@ Vec<D> AuxMesh<D>::flux(std::span<const double> field, std::span<const double> b
   // Centre brackets of every axis (used across the component's own axis).
   std::array<std::array<std::size_t, 2>, D> off{};
   std::array<std::array<double, 2>, D> wc{};
-  for (int a = 0; a < D; ++a) {
-    int i0 = 0, i1 = 0;
-    centre_bracket(a, x[a], i0, i1, wc[a][0], wc[a][1]);
-    off[a] = {static_cast<std::size_t>(i0) * stride_[a], static_cast<std::size_t>(i1) * stride_[a]};
-  }
+  centre_brackets(x, off, wc);
   if (value) *value = interpolate(field, off, wc);  // the same brackets as interpolate(field, x)
   Vec<D> g = Vec<D>::Zero();
   for (int a = 0; a < D; ++a) {
