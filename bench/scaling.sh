@@ -200,9 +200,11 @@ print("Columns: `wall s` whole `sph run` (set-up, factorisation, steps); `run lo
       "plus the divergence at the cell centres; `mesh grad` AuxMesh gradient + interpolation at "
       "every particle; density, forces, mesh and cell list on the jittered lattice (layout 1), "
       "`forces lattice` on the exact lattice, `forces shuffled` jittered in random memory order. "
-      "A projection-density step does 2 cell lists, 1 density sum, 1 force sum, "
-      "1 mesh density, 1 mesh divergence (which also gives rho^n), 2 mesh "
-      "gradients, 1 back-substitution and 1 PCG solve; the diagnostics' divergence pair loop "
+      "A projection-density step does 2 neighbourhoods (at r~ positions and masses only), "
+      "1 cell list and 1 pair list (replayed by the density sum, the forces and the "
+      "diagnostics), 1 density sum, 1 force sum, 1 mesh density, 1 mesh divergence (which also "
+      "gives rho^n), 2 mesh gradients, 1 back-substitution and 1 PCG solve (about 3 "
+      "back-substitutions); the diagnostics' divergence pair loop "
       "runs on diagnostics rows only (every 10 steps in the cavity cases).")
 EOF
 
