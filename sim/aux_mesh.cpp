@@ -23,7 +23,6 @@
 // with cholmod_solve2.
 #include "aux_mesh.hpp"
 
-#include "cell_list.hpp"  // kParallelThreshold
 #include "ldl_solve.hpp"
 
 #include <cholmod.h>

@@ -20,10 +20,6 @@
 
 namespace sph {
 
-// Below this many particles a loop runs on one thread: the work would not pay for waking the others
-// (on a busy machine it costs far more than it gains).
-inline constexpr std::size_t kParallelThreshold = 4096;
-
 template <int D>
 class CellList {
  public:

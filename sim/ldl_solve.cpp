@@ -1,6 +1,6 @@
 #include "ldl_solve.hpp"
 
-#include "cell_list.hpp"  // kParallelThreshold
+#include "types.hpp"  // kParallelThreshold
 
 #include <algorithm>
 #include <numeric>
@@ -158,11 +158,12 @@ void LdlSolve::partition(const std::vector<std::int32_t>& parent) {
 
 // Columns first..last of task t: y = P b on them, then their updates (rows of the task in place,
 // top rows into the task's buffer), each y_j divided by D_jj once it has been used.
-template <class V, class I>
-void LdlSolve::forward_task(std::size_t t, const double* b, const V* val, const I* row) {
+template <class I>
+void LdlSolve::forward_task(std::size_t t, const double* b, const I* row) {
   auto& buf = buffer_[t];
   std::fill(buf.begin(), buf.end(), 0.0);
   double* y = y_.data();
+  const double* val = val_.data();
   const std::int32_t first = tasks_[t].first, last = tasks_[t].last;
   for (std::int32_t j = first; j <= last; ++j) y[j] = b[perm_[static_cast<std::size_t>(j)]];
   for (std::int32_t j = first; j <= last; ++j) {
@@ -175,19 +176,20 @@ void LdlSolve::forward_task(std::size_t t, const double* b, const V* val, const 
   }
 }
 
-template <class V, class I>
-void LdlSolve::backward_task(std::size_t t, double* x, const V* val, const I* row) {
+template <class I>
+void LdlSolve::backward_task(std::size_t t, double* x, const I* row) {
   const std::int32_t first = tasks_[t].first, last = tasks_[t].last;
-  for (std::int32_t j = last; j >= first; --j) backward_column(j, val, row);
+  for (std::int32_t j = last; j >= first; --j) backward_column(j, row);
   for (std::int32_t j = first; j <= last; ++j)
     x[perm_[static_cast<std::size_t>(j)]] = y_[static_cast<std::size_t>(j)];
 }
 
 // y_j -= sum_i L_ij y_i over the column's entries, in four partial sums (the chain of dependent
 // additions, not the loads, would otherwise set the pace).
-template <class V, class I>
-void LdlSolve::backward_column(std::int32_t j, const V* v, const I* r) {
+template <class I>
+void LdlSolve::backward_column(std::int32_t j, const I* r) {
   double* y = y_.data();
+  const double* v = val_.data();
   const auto uj = static_cast<std::size_t>(j);
   std::int32_t e = start_[uj];
   const std::int32_t e1 = start_[uj + 1];
@@ -206,22 +208,21 @@ void LdlSolve::solve(std::span<const double> b, std::span<double> x) {
   const auto n = static_cast<std::size_t>(n_);
   if (b.size() < n || x.size() < n) throw std::invalid_argument("LdlSolve::solve: short vector");
   if (row16_.empty())
-    solve_with(val_.data(), row_.data(), b, x);
+    solve_with(row_.data(), b, x);
   else
-    solve_with(val_.data(), row16_.data(), b, x);
+    solve_with(row16_.data(), b, x);
 }
 
-template <class V, class I>
-void LdlSolve::solve_with(const V* val, const I* row, std::span<const double> b,
-                          std::span<double> x) {
+template <class I>
+void LdlSolve::solve_with(const I* row, std::span<const double> b, std::span<double> x) {
   const auto n = static_cast<std::size_t>(n_);
   double* y = y_.data();
+  const double* val = val_.data();
   const auto ntask = static_cast<std::int64_t>(tasks_.size());
   const bool parallel = n >= kParallelThreshold;
   // Forward, L y = P b, and y /= D.
 #pragma omp parallel for schedule(dynamic, 1) if (parallel)
-  for (std::int64_t t = 0; t < ntask; ++t)
-    forward_task(static_cast<std::size_t>(t), b.data(), val, row);
+  for (std::int64_t t = 0; t < ntask; ++t) forward_task(static_cast<std::size_t>(t), b.data(), row);
   for (std::size_t k = 0; k < top_.size(); ++k) {
     const auto j = static_cast<std::size_t>(top_[k]);
     y[j] = b[static_cast<std::size_t>(perm_[j])];
@@ -235,13 +236,13 @@ void LdlSolve::solve_with(const V* val, const I* row, std::span<const double> b,
   }
   // Backward, L^T z = y, in place; x = P^T z.
   for (auto it = top_.rbegin(); it != top_.rend(); ++it) {
-    backward_column(*it, val, row);
+    backward_column(*it, row);
     x[static_cast<std::size_t>(perm_[static_cast<std::size_t>(*it)])] =
         y[static_cast<std::size_t>(*it)];
   }
 #pragma omp parallel for schedule(dynamic, 1) if (parallel)
   for (std::int64_t t = 0; t < ntask; ++t)
-    backward_task(static_cast<std::size_t>(t), x.data(), val, row);
+    backward_task(static_cast<std::size_t>(t), x.data(), row);
 }
 
 }  // namespace sph

@@ -47,14 +47,15 @@ class LdlSolve {
     std::int32_t first, last;  // columns first..last: one subtree, last its root
   };
   void partition(const std::vector<std::int32_t>& parent);
-  template <class V, class I>
-  void solve_with(const V* val, const I* row, std::span<const double> b, std::span<double> x);
-  template <class V, class I>
-  void forward_task(std::size_t t, const double* b, const V* val, const I* row);
-  template <class V, class I>
-  void backward_task(std::size_t t, double* x, const V* val, const I* row);
-  template <class V, class I>
-  void backward_column(std::int32_t j, const V* val, const I* row);
+  // The sweeps, for the rows in 16 or 32 bits.
+  template <class I>
+  void solve_with(const I* row, std::span<const double> b, std::span<double> x);
+  template <class I>
+  void forward_task(std::size_t t, const double* b, const I* row);
+  template <class I>
+  void backward_task(std::size_t t, double* x, const I* row);
+  template <class I>
+  void backward_column(std::int32_t j, const I* row);
 
   std::int32_t n_ = 0;
   std::vector<std::int32_t> perm_;

@@ -14,7 +14,6 @@
 #pragma once
 
 #include "aux_mesh.hpp"
-#include "cell_list.hpp"
 
 #include <algorithm>
 #include <array>

@@ -15,7 +15,6 @@
 #pragma once
 
 #include "aux_mesh.hpp"
-#include "cell_list.hpp"
 #include "kernel.hpp"
 #include "mesh_bins.hpp"
 
@@ -40,12 +39,13 @@ class MeshSums {
         bins_(mesh, kernel.support()),
         inv_h2_(1.0 / (kernel.h() * kernel.h())),
         norm_(CubicSpline<D>::normalisation(kernel.h())) {
-    // The centres' coordinates per axis, as AuxMesh::centre computes them.
+    // The centres' coordinates per axis: coordinate k of the cell i steps along axis k from cell 0.
     for (int k = 0; k < D; ++k) {
       auto& x = centre_[static_cast<std::size_t>(k)];
       x.resize(static_cast<std::size_t>(mesh.cells(k)));
       for (int i = 0; i < mesh.cells(k); ++i)
-        x[static_cast<std::size_t>(i)] = mesh.domain().lo[k] + (i + 0.5) * mesh.spacing(k);
+        x[static_cast<std::size_t>(i)] =
+            mesh.centre(static_cast<std::size_t>(i) * mesh.stride(k))[k];
     }
   }
 

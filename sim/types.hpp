@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -12,6 +13,10 @@ namespace sph {
 
 template <int D>
 using Vec = Eigen::Matrix<double, D, 1>;
+
+// Below this many particles (or cells, or unknowns) a loop runs on one thread: the work would not
+// pay for waking the others (on a busy machine it costs far more than it gains).
+inline constexpr std::size_t kParallelThreshold = 4096;
 
 // An axis-aligned box [lo, hi] in D dimensions.
 template <int D>
