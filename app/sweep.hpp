@@ -7,6 +7,7 @@
 #pragma once
 
 #include "io/output.hpp"
+#include "sim/scheme.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -91,7 +92,11 @@ inline bool sweep_row_stable(const SweepRow& r) {
 }
 
 inline const std::vector<std::string>& sweep_schemes() {
-  static const std::vector<std::string> s{"wcsph", "projection", "projection-density"};
+  static const std::vector<std::string> s = [] {
+    std::vector<std::string> v;
+    for (const auto& n : kSchemeNames) v.emplace_back(n.name);
+    return v;
+  }();
   return s;
 }
 

@@ -406,11 +406,9 @@ Scene<D> build_scene(const io::Config& cfg) {
     }
   }
   p.velocity_scale = u_scale;
-  const std::string scheme = cfg.get_string("scheme.name");
-  p.scheme = scheme == "wcsph"        ? Scheme::Wcsph
-             : scheme == "projection" ? Scheme::Projection
-                                      : Scheme::ProjectionDensity;
-  p.eos = cfg.get_string("scheme.eos") == "isothermal" ? Eos::Isothermal : Eos::Tait;
+  // The schema admits only the table's names (sim/scheme.hpp).
+  p.scheme = *parse_scheme(cfg.get_string("scheme.name"));
+  p.eos = *parse_eos(cfg.get_string("scheme.eos"));
   p.sound_speed = cfg.get_float("scheme.sound_speed");
   if (p.scheme == Scheme::Wcsph && p.sound_speed <= 0) {
     if (u_scale <= 0)

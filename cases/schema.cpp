@@ -1,5 +1,7 @@
 #include "schema.hpp"
 
+#include "sim/scheme.hpp"
+
 #include <string>
 
 namespace sph::cases {
@@ -7,6 +9,17 @@ namespace {
 
 using io::KeySpec;
 using io::ValueType;
+
+std::vector<std::string> scheme_names() {
+  std::vector<std::string> v;
+  for (const auto& n : kSchemeNames) v.emplace_back(n.name);
+  return v;
+}
+std::vector<std::string> eos_names() {
+  std::vector<std::string> v;
+  for (const auto& n : kEosNames) v.emplace_back(n.name);
+  return v;
+}
 
 KeySpec num(std::string path, std::optional<double> def, std::string unit, std::string desc,
             std::optional<double> min = std::nullopt, bool min_excl = false,
@@ -217,11 +230,11 @@ io::Schema make_schema() {
              "Time-stepping scheme: wcsph (weakly compressible, equation of state), projection "
              "(divergence projection, eq. 3.4), projection-density (density correction of "
              "positions, eq. 3.12, then the projection; the paper's proposal).",
-             {"wcsph", "projection", "projection-density"}))
+             scheme_names()))
       .add(text("scheme.eos", "tait",
                 "Equation of state of wcsph: isothermal p = c^2 rho (the paper's 1-D test) or "
                 "Tait p = rho0 c^2 / gamma ((rho/rho0)^gamma - 1).",
-                {"isothermal", "tait"}))
+                eos_names()))
       .add(num("scheme.sound_speed", 0.0, "m/s",
                "Sound speed c of wcsph; 0: 10 x physics.velocity_scale.", 0.0))
       .add(num("scheme.tait_gamma", 7.0, "", "Exponent gamma of the Tait equation.", 1.0))

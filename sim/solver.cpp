@@ -9,20 +9,6 @@
 
 namespace sph {
 
-const char* to_string(Scheme s) {
-  switch (s) {
-    case Scheme::Wcsph:
-      return "wcsph";
-    case Scheme::Projection:
-      return "projection";
-    case Scheme::ProjectionDensity:
-      return "projection-density";
-  }
-  return "?";
-}
-
-const char* to_string(Eos e) { return e == Eos::Isothermal ? "isothermal" : "tait"; }
-
 double TimeStepLimits::min() const { return std::min({cfl, viscous, body_force, sound}); }
 
 const char* TimeStepLimits::binding() const {

@@ -6,6 +6,7 @@
 #include "kernel.hpp"
 #include "mirror_particles.hpp"
 #include "particles.hpp"
+#include "scheme.hpp"
 #include "step_timings.hpp"
 
 #include <limits>
@@ -16,19 +17,6 @@
 #include <vector>
 
 namespace sph {
-
-enum class Scheme {
-  Wcsph,              // equation of state, no Poisson solve
-  Projection,         // divergence projection, eq. (3.4), only
-  ProjectionDensity,  // density correction of positions (3.12), then the projection (3.4)
-};
-enum class Eos {
-  Isothermal,  // p = c^2 rho (the paper's 1-D test, p / rho = const)
-  Tait,        // p = (rho0 c^2 / gamma) ((rho / rho0)^gamma - 1)
-};
-
-const char* to_string(Scheme s);
-const char* to_string(Eos e);
 
 // One fluid of a multi-fluid scene (phase index = position in SolverParams::phases).
 struct PhaseParams {
@@ -156,6 +144,8 @@ class Solver {
   long step_count() const { return step_; }
   double last_dt() const { return last_dt_; }
   const Diagnostics& diagnostics() const { return diag_; }
+  // The accelerations of the last force evaluation (eq. 2.9 with the body force), per particle.
+  const std::vector<Vec<D>>& accelerations() const { return acc_; }
   // Standard deviation of the density at the auxiliary-mesh cell centres / rho0 (the paper's
   // Fig. 4) for the current state: a mesh sum, computed when asked for and kept for the state; 0
   // for wcsph. After a failed step the last value stands.
