@@ -22,6 +22,40 @@ struct Particles {
 
   std::size_t size() const { return r.size(); }
 
+  // Renumbers the particles: particle i becomes the one that was order[i].
+  void permute(const std::vector<std::int32_t>& order) {
+    auto apply = [&](auto& v) {
+      auto tmp = v;
+      for (std::size_t i = 0; i < order.size(); ++i) v[i] = tmp[static_cast<std::size_t>(order[i])];
+    };
+    apply(r);
+    apply(u);
+    apply(m);
+    apply(rho);
+    apply(p);
+    apply(phase);
+    apply(id);
+  }
+
+  // Removes the particles whose keep flag is 0, keeping the others in order.
+  void compact(const std::vector<char>& keep) {
+    std::size_t w = 0;
+    for (std::size_t a = 0; a < size(); ++a) {
+      if (!keep[a]) continue;
+      if (w != a) {
+        r[w] = r[a];
+        u[w] = u[a];
+        m[w] = m[a];
+        rho[w] = rho[a];
+        p[w] = p[a];
+        phase[w] = phase[a];
+        id[w] = id[a];
+      }
+      ++w;
+    }
+    resize(w);
+  }
+
   void resize(std::size_t n) {
     r.resize(n, Vec<D>::Zero());
     u.resize(n, Vec<D>::Zero());

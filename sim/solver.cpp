@@ -387,17 +387,7 @@ void Solver<D>::reorder_by_cell() {
   for (std::size_t i = 0; i < order.size() && sorted; ++i)
     sorted = order[i] == static_cast<std::int32_t>(i);
   if (sorted) return;
-  auto permute = [&](auto& v) {
-    auto tmp = v;
-    for (std::size_t i = 0; i < order.size(); ++i) v[i] = tmp[static_cast<std::size_t>(order[i])];
-  };
-  permute(ps_.r);
-  permute(ps_.u);
-  permute(ps_.m);
-  permute(ps_.rho);
-  permute(ps_.p);
-  permute(ps_.phase);
-  permute(ps_.id);
+  ps_.permute(order);
   neighbourhood_current_ = false;
   build_neighbourhood();
 }
@@ -766,23 +756,7 @@ void Solver<D>::update_open_boundaries(double dt) {
       if (beyond > o.width) keep[a] = 0;
     }
   }
-  if (std::find(keep.begin(), keep.end(), 0) != keep.end()) {
-    std::size_t w = 0;
-    for (std::size_t a = 0; a < n; ++a) {
-      if (!keep[a]) continue;
-      if (w != a) {
-        ps_.r[w] = ps_.r[a];
-        ps_.u[w] = ps_.u[a];
-        ps_.m[w] = ps_.m[a];
-        ps_.rho[w] = ps_.rho[a];
-        ps_.p[w] = ps_.p[a];
-        ps_.phase[w] = ps_.phase[a];
-        ps_.id[w] = ps_.id[a];
-      }
-      ++w;
-    }
-    ps_.resize(w);
-  }
+  if (std::find(keep.begin(), keep.end(), 0) != keep.end()) ps_.compact(keep);
   for (std::size_t i = 0; i < open_sides_.size(); ++i)
     if (open_sides_[i].inlet) create_inlet_particles(i, dt);
   neighbourhood_current_ = false;
