@@ -5,5 +5,6 @@ include(GoogleTest)
 set(SPH_SOURCE_DIR ${PROJECT_SOURCE_DIR})
 
 add_subdirectory(unit)
+add_subdirectory(golden)
 add_subdirectory(validation)
 add_subdirectory(render)
