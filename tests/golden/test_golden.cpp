@@ -1,7 +1,7 @@
 // The golden tests: every reference file <name>.ref in tests/golden/ is compared with a fresh run
 // of its case cases/<name>.toml. With SPH_GOLDEN_REGENERATE=1 the references are written instead
-// (tests/golden/README.md). SPH_GOLDEN_DIR replaces the directory (the test that the driver fails
-// without references uses an empty one).
+// (tests/golden/README.md); with SPH_GOLDEN_EXACT=1 only a bit-exact match passes. SPH_GOLDEN_DIR
+// replaces the directory (the test that the driver fails without references uses an empty one).
 #include "golden.hpp"
 
 #include <gtest/gtest.h>
@@ -19,10 +19,12 @@ std::filesystem::path golden_dir() {
   return SPH_GOLDEN_SOURCE_DIR;
 }
 
-bool regenerating() {
-  const char* r = std::getenv("SPH_GOLDEN_REGENERATE");
-  return r && std::string(r) == "1";
+bool env_is_1(const char* name) {
+  const char* v = std::getenv(name);
+  return v && std::string(v) == "1";
 }
+
+bool regenerating() { return env_is_1("SPH_GOLDEN_REGENERATE"); }
 
 // Compare: one test per reference file; regenerate: one per case file.
 std::vector<std::string> test_names() {
@@ -53,6 +55,10 @@ TEST_P(GoldenCase, MatchesReference) {
   const Comparison cmp = check(golden_dir(), name);
   std::cout << name << ":\n" << cmp.report();
   EXPECT_TRUE(cmp.passed()) << name << ".ref does not match its case's run (report above)";
+  // SPH_GOLDEN_EXACT=1 (a restructuring): nothing but the same bits passes.
+  if (env_is_1("SPH_GOLDEN_EXACT")) {
+    EXPECT_TRUE(cmp.exact()) << name << ": not bit-exact (report above)";
+  }
   RecordProperty("bit_exact", cmp.exact() ? "yes" : "no");
 }
 
