@@ -1,6 +1,6 @@
 # render/: the VTK off-screen pipeline (particle frames and XY charts to PNG, no X server).
-# Imports sim/ for the particle view only. See /work/shared/HEADLESS_RENDERING.md for why the pieces
-# below are needed with Debian's X-only VTK 9.1.
+# Imports sim/ for the particle view only. docs/headless-rendering.md says why the pieces below are
+# needed with Debian's X-only VTK 9.1.
 #
 # Targets:
 #   sph_render      link this: OSMesa route (the default backend). Brings, in this order,
