@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Where tests find the shared reference data and the repository's own files.
+# Where tests find the repository's own files (case files, cases/reference/, baselines).
 set(SPH_SOURCE_DIR ${PROJECT_SOURCE_DIR})
 
 add_subdirectory(unit)
