@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The accuracy-against-cost and stability sweeps of the README (issue 7), with `sph sweep`:
+# The accuracy-against-cost and stability sweeps (issue 7; their tables and discussion are in
+# bench/results/history-readme.md), with `sph sweep`:
 #   poiseuille  cases/poiseuille.toml, 3 schemes x 10, 20, 40 particles across x dt factors 1, 2
 #   cavity      cases/cavity-re100.toml, 3 schemes x 20^2, 40^2, 80^2 particles, dt factor 1, t = 20
 #               (about 45 minutes on the 2-core machine, most of it wcsph at 80^2)
