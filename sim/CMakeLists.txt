@@ -21,6 +21,10 @@ target_link_libraries(sph_aux_mesh PUBLIC sph_core sph_cholmod PRIVATE sph_warni
 # The solver: neighbour search, mirrors, SPH sums, time stepping, schemes.
 add_library(sph_sim STATIC
   types.cpp
+  checks.cpp
+  neighbourhood.cpp
+  open_boundaries.cpp
+  pressure_scheme.cpp
   solver.cpp
 )
 target_link_libraries(sph_sim PUBLIC sph_core sph_aux_mesh PRIVATE sph_warnings)

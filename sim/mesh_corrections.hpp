@@ -1,5 +1,5 @@
 // The incompressible schemes' two pressure corrections on the auxiliary mesh (paper sections
-// 3, 4.1). Included by solver.cpp only: the corrector works on the solver's private state.
+// 3, 4.1), the PressureScheme of Scheme::Projection and Scheme::ProjectionDensity.
 //
 // One step, eqs. (4.1)-(4.2) as written: U^{n+1} = U^n - dt sum_b F_ab - dt grad dP1 and
 // r^{n+1} = r^n + dt U^{n+1} - (dt^2/2) grad dP2 (per unit density), i.e.
@@ -34,8 +34,10 @@
 #pragma once
 
 #include "aux_mesh.hpp"
+#include "checks.hpp"
 #include "mesh_sums.hpp"
-#include "solver.hpp"
+#include "pressure_scheme.hpp"
+#include "walls.hpp"
 
 #include <cmath>
 #include <numeric>
@@ -43,42 +45,56 @@
 namespace sph {
 
 template <int D>
-class IncompressibleCorrector {
+class MeshCorrections : public PressureScheme<D> {
  public:
-  explicit IncompressibleCorrector(Solver<D>& s)
-      : s_(s),
-        mesh_(s.params_.domain, mesh_spacing(s.params_), periodic_axes(s.params_),
-              dirichlet_faces(s.params_)),
+  explicit MeshCorrections(const SchemeContext<D>& context)
+      : c_(context),
+        mesh_(c_.params.domain, mesh_spacing(c_.params), periodic_axes(c_.params),
+              dirichlet_faces(c_.params)),
         projection_(mesh_),
-        sums_(mesh_, s.kernel_) {
+        sums_(mesh_, c_.kernel) {
     projection_.set_constant_coefficient(1.0);
-    projection_.set_cg_tolerance(s.params_.poisson_tolerance);
-    multiphase_ = !s.params_.phases.empty();
-    if (s.params_.scheme == Scheme::ProjectionDensity) {
+    projection_.set_cg_tolerance(c_.params.poisson_tolerance);
+    multiphase_ = !c_.params.phases.empty();
+    if (c_.params.scheme == Scheme::ProjectionDensity) {
       density_ = std::make_unique<PoissonSolver<D>>(mesh_);
       density_->set_constant_coefficient(1.0);
-      density_->set_cg_tolerance(s.params_.poisson_tolerance);
+      density_->set_cg_tolerance(c_.params.poisson_tolerance);
     }
-    rho_n_.assign(mesh_.size(), multiphase_ ? 1.0 : s.params_.rho0);
+    rho_n_.assign(mesh_.size(), multiphase_ ? 1.0 : c_.params.rho0);
     find_open_faces();
   }
 
   const AuxMesh<D>& mesh() const { return mesh_; }
 
-  // Divergence projection, eq. (3.4): called after the predictor with ps_.u = U* and the
-  // neighbourhood built at r^n; leaves U^{n+1} = U* - grad psi and the pressure dP1 in ps_.p.
-  void project(double dt) {
-    auto& ps = s_.ps_;
+  bool uses_mesh() const override { return true; }
+  bool pressure_in_momentum() const override { return false; }
+  // Single fluid with a constant g: along a bounded axis g is balanced by the hydrostatic pressure
+  // rho0 g.(x - lo), a gauge of the pressure that the projection then need not hold (see
+  // Solver::compute_accelerations); the output pressure adds it back.
+  bool gravity_gauge() const override { return !multiphase_ && !c_.params.body_force_field; }
+  Vec<D> hydrostatic_gravity() const override {
+    if (!gravity_gauge()) return Vec<D>::Zero();
+    Vec<D> g = c_.params.gravity;
+    for (int k = 0; k < D; ++k)
+      if (c_.params.sides[k][0].kind == SideKind::Periodic) g[k] = 0.0;
+    return g;
+  }
+
+  // Divergence projection, eq. (3.4): called after the predictor with ps.u = U* and the
+  // neighbourhood built at r^n; leaves U^{n+1} = U* - grad psi and the pressure dP1 in ps.p.
+  void correct_velocity(double dt) override {
+    auto& ps = c_.ps;
     const std::size_t n = ps.size();
-    const double to_pressure = s_.params_.rho0 / dt;
+    const double to_pressure = c_.params.rho0 / dt;
     // The SPH divergence at the cell centres composed with the interpolated mesh gradient equals
     // the mesh Laplacian only up to O((k h)^2): each further pass removes most of what the previous
     // one left (a fixed-point iteration on the same factor).
-    const int passes = std::max(1, s_.params_.projection_passes);
-    const bool open = !s_.open_sides_.empty();
+    const int passes = std::max(1, c_.params.projection_passes);
+    const bool open = !c_.open.empty();
     pressure_.assign(n, 0.0);
     for (int pass = 0; pass < passes; ++pass) {
-      s_.refresh_ghost_velocities();  // mirrors of U*
+      c_.nb.refresh_velocities(c_.ps);  // mirrors of U*
       if (pass == 0) {
         // The density at r^n (rho^n of eq. 3.12, and the state's density rms) comes with the
         // divergence: same positions, same kernel values.
@@ -86,17 +102,17 @@ class IncompressibleCorrector {
         // the step's result does not depend on which rows were logged (restarts stay
         // bit-identical: the two sums round differently).
         mesh_divergence(rhs_, &rho_n_);
-        rho_n_version_ = s_.neighbourhood_version_;
+        rho_n_version_ = c_.nb.version();
         // The particles have bunched up or left holes when the density rms at the cell centres
         // exceeds stability.max_density_rms: the state no longer represents the fluid.
         start_rms_ = rho_n_rms();
-        s_.check_density_rms(start_rms_);
+        check_density_rms(start_rms_, c_.ps, c_.params, c_.step, c_.time);
         if (multiphase_) {  // beta = rho_ref / rho at the cell centres, at r^n
           mesh_mass(rho_tilde_);
           beta_.resize(mesh_.size());
           for (std::size_t c = 0; c < mesh_.size(); ++c)
             beta_[c] = rho_n_[c] > 0 && rho_tilde_[c] > 0
-                           ? s_.params_.rho0 * rho_n_[c] / rho_tilde_[c]
+                           ? c_.params.rho0 * rho_n_[c] / rho_tilde_[c]
                            : 1.0;
           projection_.set_coefficient(beta_, PoissonSolver<D>::VariableStrategy::PreconditionedCG);
         }
@@ -106,11 +122,11 @@ class IncompressibleCorrector {
       if (open) balance_inflow(rhs_);
       psi_.resize(mesh_.size());
       {
-        PartTimer timer(s_.timings_, StepPart::Poisson);
+        PartTimer timer(c_.timings, StepPart::Poisson);
         projection_.solve(rhs_, psi_);
         cg_iterations_ += projection_.last_iterations();
       }  // div(beta grad psi) = div U*, psi = (dt/rho_ref) dP1
-      PartTimer timer(s_.timings_, StepPart::MeshToParticles);
+      PartTimer timer(c_.timings, StepPart::MeshToParticles);
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
       for (std::size_t a = 0; a < n; ++a) {
         double psi_a = 0;  // psi at the particle, with the flux (same mesh brackets)
@@ -120,32 +136,32 @@ class IncompressibleCorrector {
             psi_, multiphase_ ? std::span<const double>(beta_) : std::span<const double>(), ps.r[a],
             &psi_a);
         pressure_[a] += to_pressure * psi_a;
-        if (open && s_.zone_[a] >= 0) continue;  // zone velocities are given
+        if (open && c_.open.in_zone(a)) continue;  // zone velocities are given
         ps.u[a] -= g;
       }
     }
     // The physical pressure: dP1 plus the hydrostatic part rho0 g.(x - lo) taken out of the
-    // momentum equation (Solver::bounded_gravity; zero unless single-fluid with a constant g).
-    const Vec<D> rho_g = s_.params_.rho0 * s_.bounded_gravity();
-    const Vec<D>& lo = s_.params_.domain.lo;
+    // momentum equation (hydrostatic_gravity; zero unless single-fluid with a constant g).
+    const Vec<D> rho_g = c_.params.rho0 * hydrostatic_gravity();
+    const Vec<D>& lo = c_.params.domain.lo;
     for (std::size_t a = 0; a < n; ++a) ps.p[a] = pressure_[a] + rho_g.dot(ps.r[a] - lo);
   }
 
-  // Density correction, eq. (3.12): called with ps_.r = r~ = r^n + dt U^{n+1}; moves the particles
+  // Density correction, eq. (3.12): called with ps.r = r~ = r^n + dt U^{n+1}; moves the particles
   // to r^{n+1} = r~ - (dt^2/2)(1/rho0) grad dP2 (eq. 3.7), i.e. r~ - grad phi.
-  void correct_density() {
+  void correct_positions() override {
     if (!density_) return;
-    auto& ps = s_.ps_;
+    auto& ps = c_.ps;
     const std::size_t n = ps.size();
-    const double rho0 = s_.params_.rho0;
+    const double rho0 = c_.params.rho0;
     // rho^n: from this step's projection; outside a step (apply_density_correction) computed here.
-    if (rho_n_version_ != s_.neighbourhood_version_) {
-      if (!s_.neighbourhood_current_) s_.build_neighbourhood();
+    if (rho_n_version_ != c_.nb.version()) {
+      if (!c_.nb.current()) c_.nb.build(c_.ps);
       mesh_rho_n();
     }
     // At r~: only the mesh sums use this neighbourhood (positions and masses; the velocities,
     // densities and pressures of the ghosts are not needed before the rebuild at r^{n+1}).
-    s_.build_neighbourhood(s_.open_sides_.empty());
+    c_.nb.build(c_.ps, c_.open.empty());
     rhs_.resize(mesh_.size());
     beta_.resize(mesh_.size());
     if (multiphase_) {
@@ -161,36 +177,36 @@ class IncompressibleCorrector {
         beta_[c] = rho_n_[c] / rho0;
       }
     }
-    density_->set_coefficient(beta_, s_.params_.refactor_density_matrix
+    density_->set_coefficient(beta_, c_.params.refactor_density_matrix
                                          ? PoissonSolver<D>::VariableStrategy::Refactor
                                          : PoissonSolver<D>::VariableStrategy::PreconditionedCG);
     phi_.resize(mesh_.size());
     {
-      PartTimer timer(s_.timings_, StepPart::Poisson);
+      PartTimer timer(c_.timings, StepPart::Poisson);
       density_->solve(rhs_, phi_);
       cg_iterations_ += density_->last_iterations();
     }
-    const bool open = !s_.open_sides_.empty();
-    PartTimer timer(s_.timings_, StepPart::MeshToParticles);
+    const bool open = !c_.open.empty();
+    PartTimer timer(c_.timings, StepPart::MeshToParticles);
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
     for (std::size_t a = 0; a < n; ++a) {
-      if (open && s_.zone_[a] >= 0) continue;    // zone particles move with the zone velocity
+      if (open && c_.open.in_zone(a)) continue;  // zone particles move with the zone velocity
       ps.r[a] -= mesh_.gradient(phi_, ps.r[a]);  // eq. (3.7)
     }
-    s_.wrap_periodic();
-    s_.neighbourhood_current_ = false;
+    wrap_periodic(c_.ps.r, c_.params);
+    c_.nb.invalidate();
   }
 
-  long cg_iterations() const { return cg_iterations_; }
+  long poisson_cg_iterations() const override { return cg_iterations_; }
   // mesh_density_rms() of the state the last projection started from (0 before any).
-  double start_rms() const { return start_rms_; }
+  double step_start_mesh_density_rms() const override { return start_rms_; }
 
-  int numeric_factorisations() const {
+  int poisson_factorisations() const override {
     return projection_.numeric_factorisations() +
            (density_ ? density_->numeric_factorisations() : 0);
   }
 
-  double mesh_divergence_rms() {
+  double mesh_divergence_rms() override {
     std::vector<double> div;
     mesh_divergence(div);
     double sum = 0;
@@ -200,9 +216,9 @@ class IncompressibleCorrector {
 
   // The standard deviation over the cells of the density at the cell centres divided by rho0
   // (the paper's Fig. 4; with several fluids, of the reference-volume sum), for the current
-  // particle positions (the solver's neighbourhood must be current). Kept as rho^n.
-  double mesh_density_rms() {
-    if (rho_n_version_ != s_.neighbourhood_version_) mesh_rho_n();
+  // particle positions (the neighbourhood must be current). Kept as rho^n.
+  double mesh_density_rms() override {
+    if (rho_n_version_ != c_.nb.version()) mesh_rho_n();
     return rho_n_rms();
   }
 
@@ -229,7 +245,7 @@ class IncompressibleCorrector {
       mesh_volume_fraction(rho_n_);
     else
       mesh_density(rho_n_);
-    rho_n_version_ = s_.neighbourhood_version_;
+    rho_n_version_ = c_.nb.version();
   }
   double rho_n_rms() const {
     const double mean =
@@ -237,10 +253,10 @@ class IncompressibleCorrector {
     double var = 0;
     for (double r : rho_n_) var += (r - mean) * (r - mean);
     const double rms = std::sqrt(var / static_cast<double>(rho_n_.size()));
-    return multiphase_ ? rms : rms / s_.params_.rho0;
+    return multiphase_ ? rms : rms / c_.params.rho0;
   }
   // rho(x_c) = sum_b m_b W(x_c - r_b), eq. (3.5), over particles and ghosts.
-  void mesh_density(std::vector<double>& out) { mesh_sum(s_.ext_m_, out); }
+  void mesh_density(std::vector<double>& out) { mesh_sum(c_.nb.m(), out); }
 
   // Open boundaries. With the outlet face the only Dirichlet face, the projection changes the
   // outflow by the integral of its right-hand side (Gauss: the sum of q V is the flux of grad psi
@@ -251,15 +267,16 @@ class IncompressibleCorrector {
   // the inlet's inhomogeneous Neumann condition d psi/dn = (U* - U_in).n.
   void balance_inflow(std::vector<double>& q) {
     if (inlet_cells_.empty()) return;
-    const auto& p = s_.params_;
+    const auto& p = c_.params;
     double f_in = 0;
     for (const auto& f : inlet_faces_) {
       const auto& side = p.sides[f.axis][f.side];
-      const Vec<D> u = side.profile ? side.profile(f.x, s_.time_) : side.velocity;
+      const Vec<D> u = side.profile ? side.profile(f.x, c_.time) : side.velocity;
       f_in -= f.outward * u[f.axis] * f.area;
     }
     double f_out = 0;
-    outlet_u_ = s_.interpolate_velocity(outlet_points_);
+    if (!c_.nb.current()) c_.nb.build(c_.ps);
+    outlet_u_ = c_.nb.interpolate_velocity(outlet_points_);
     for (std::size_t i = 0; i < outlet_faces_.size(); ++i) {
       const auto& f = outlet_faces_[i];
       f_out += f.outward * outlet_u_[i][f.axis] * f.area;
@@ -279,8 +296,8 @@ class IncompressibleCorrector {
     Vec<D> x = Vec<D>::Zero();  // the face centre
   };
   void find_open_faces() {
-    const auto& p = s_.params_;
-    for (const auto& o : s_.open_sides_) {
+    const auto& p = c_.params;
+    for (const auto& o : c_.open.sides()) {
       const int k = o.axis;
       for (std::size_t c = 0; c < mesh_.size(); ++c) {
         if (mesh_.ijk(c)[k] != (o.side ? mesh_.cells(k) - 1 : 0)) continue;
@@ -304,10 +321,10 @@ class IncompressibleCorrector {
 
   // Several fluids: sum_b (m_b / rho0_b) W(x_c - r_b), the particles' reference volume per unit
   // volume (one where the fluids fill space as they should), and sum_b m_b W (x_c - r_b).
-  void mesh_volume_fraction(std::vector<double>& out) { mesh_sum(s_.ext_v0_, out); }
-  void mesh_mass(std::vector<double>& out) { mesh_sum(s_.ext_m_, out); }
+  void mesh_volume_fraction(std::vector<double>& out) { mesh_sum(c_.nb.v0(), out); }
+  void mesh_mass(std::vector<double>& out) { mesh_sum(c_.nb.m(), out); }
   void mesh_sum(const std::vector<double>& weight, std::vector<double>& out) {
-    PartTimer timer(s_.timings_, StepPart::MeshSums);
+    PartTimer timer(c_.timings, StepPart::MeshSums);
     sort_into_bins();
     sums_.sum(weight, out);
   }
@@ -315,9 +332,9 @@ class IncompressibleCorrector {
   // The extended particles (reals and ghosts) of the solver's current neighbourhood, sorted into
   // the mesh's bins (once per neighbourhood).
   void sort_into_bins() {
-    if (bins_version_ == s_.neighbourhood_version_) return;
-    sums_.bin(s_.ext_r_);
-    bins_version_ = s_.neighbourhood_version_;
+    if (bins_version_ == c_.nb.version()) return;
+    sums_.bin(c_.nb.r());
+    bins_version_ = c_.nb.version();
   }
 
   // SPH divergence of U* at the cell centres (MeshSums::divergence). The mirrors carry the
@@ -326,14 +343,14 @@ class IncompressibleCorrector {
   // spurious -d(u_t)/dt next to walls.
   // With `rho_n`, also rho^n in the same pass (see mesh_rho_n).
   void mesh_divergence(std::vector<double>& out, std::vector<double>* rho_n = nullptr) {
-    PartTimer timer(s_.timings_, StepPart::MeshSums);
+    PartTimer timer(c_.timings, StepPart::MeshSums);
     sort_into_bins();
-    s_.impermeable_velocities(u_div_);
-    sums_.divergence_and_sum(s_.ext_m_, s_.ext_rho_, u_div_, multiphase_ ? &s_.ext_v0_ : &s_.ext_m_,
+    c_.nb.impermeable_velocities(c_.ps, u_div_);
+    sums_.divergence_and_sum(c_.nb.m(), c_.nb.rho(), u_div_, multiphase_ ? &c_.nb.v0() : &c_.nb.m(),
                              out, rho_n);
   }
 
-  Solver<D>& s_;
+  SchemeContext<D> c_;
   AuxMesh<D> mesh_;
   PoissonSolver<D> projection_;
   std::unique_ptr<PoissonSolver<D>> density_;

@@ -1,0 +1,40 @@
+#include "pressure_scheme.hpp"
+
+#include "equation_of_state.hpp"
+#include "mesh_corrections.hpp"
+
+#include <cmath>
+
+namespace sph {
+
+template <int D>
+void EquationOfState<D>::pressure_from_density() {
+  const auto& params = c_.params;
+  auto& ps = c_.ps;
+  const bool multiphase = !params.phases.empty();
+  const double c2 = params.sound_speed * params.sound_speed;
+  for (std::size_t a = 0; a < ps.size(); ++a) {
+    if (params.eos == Eos::Isothermal) {
+      ps.p[a] = c2 * ps.rho[a];
+    } else {
+      const double g = params.tait_gamma;
+      const double r0 = multiphase ? phase_rho0(params, ps.phase[a]) : params.rho0;
+      ps.p[a] = r0 * c2 / g * (std::pow(ps.rho[a] / r0, g) - 1.0);
+    }
+  }
+}
+
+template <int D>
+std::unique_ptr<PressureScheme<D>> make_pressure_scheme(const SchemeContext<D>& context) {
+  if (context.params.scheme == Scheme::Wcsph) return std::make_unique<EquationOfState<D>>(context);
+  return std::make_unique<MeshCorrections<D>>(context);
+}
+
+template class EquationOfState<1>;
+template class EquationOfState<2>;
+template class EquationOfState<3>;
+template std::unique_ptr<PressureScheme<1>> make_pressure_scheme(const SchemeContext<1>&);
+template std::unique_ptr<PressureScheme<2>> make_pressure_scheme(const SchemeContext<2>&);
+template std::unique_ptr<PressureScheme<3>> make_pressure_scheme(const SchemeContext<3>&);
+
+}  // namespace sph
