@@ -52,10 +52,9 @@ ParticleInterpolator::ParticleInterpolator(const ParticleView<2>& view, double h
 }
 
 Vec<2> ParticleInterpolator::velocity(const Vec<2>& x, double* weight) const {
-  Vec<2> sum = Vec<2>::Zero();
-  const double wsum = gather(x, [&](int b, double w) { sum += w * view_.u[b]; });
-  if (weight != nullptr) *weight = wsum;
-  return wsum > 0.0 ? Vec<2>(sum / wsum) : Vec<2>::Zero();
+  const auto s = shepard(x, [&](int b) -> const Vec<2>& { return view_.u[b]; });
+  if (weight != nullptr) *weight = s.den;
+  return s.den > 0.0 ? Vec<2>(s.num / s.den) : Vec<2>::Zero();
 }
 
 std::vector<Vec<2>> ParticleInterpolator::velocity(const Grid2& grid) const {
@@ -75,10 +74,8 @@ std::vector<double> ParticleInterpolator::scalar(const Grid2& grid, std::span<co
   std::vector<double> out(grid.size(), outside);
   for (int gj = 0; gj < grid.ny; ++gj) {
     for (int gi = 0; gi < grid.nx; ++gi) {
-      double sum = 0.0;
-      const double wsum =
-          gather(grid.node(gi, gj), [&](int b, double w) { sum += w * values[b]; });
-      if (wsum > 0.0) out[gi + static_cast<std::size_t>(grid.nx) * gj] = sum / wsum;
+      const auto s = shepard(grid.node(gi, gj), [&](int b) { return values[b]; });
+      if (s.den > 0.0) out[gi + static_cast<std::size_t>(grid.nx) * gj] = s.num / s.den;
     }
   }
   return out;

@@ -11,6 +11,7 @@
 #include "sim/cell_list.hpp"
 #include "sim/kernel.hpp"
 #include "sim/particles.hpp"
+#include "sim/shepard.hpp"
 
 namespace sph::render {
 
@@ -50,17 +51,12 @@ class ParticleInterpolator {
   double h() const { return kernel_.h(); }
 
  private:
-  // Calls f(b, V_b W(x - r_b)) for every particle within the support of x; returns the sum of
-  // the weights (the Shepard denominator).
-  template <class F>
-  double gather(const Vec<2>& x, F&& f) const {
-    double wsum = 0.0;
-    cells_.for_each_near(positions_, x, kernel_.support(), [&](int b, const Vec<2>&, double r) {
-      const double w = volume_[b] * kernel_.value(r);
-      f(b, w);
-      wsum += w;
-    });
-    return wsum;
+  // The Shepard sums (sim/shepard.hpp) of per-particle values at x.
+  template <class Field>
+  auto shepard(const Vec<2>& x, Field&& field) const {
+    return shepard_sum(
+        cells_, positions_, kernel_, x, [&](int b) { return volume_[b]; },
+        std::forward<Field>(field));
   }
 
   const ParticleView<2>& view_;

@@ -547,11 +547,9 @@ struct PoissonSolver<D>::Impl {
   }
 };
 
-// Defaults measured with bench/bench_poisson.cpp on 2-D meshes up to 240 x 240 with Debian's
-// reference BLAS: the simplicial factor beats CHOLMOD's automatic (supernodal) choice by about 2x
-// in both factorisation and back-substitution, and METIS gives ~12 % less fill than AMD (faster
-// back-substitution and refactorisation; its analysis costs more, but it is done once per run).
-// A 1-D (tridiagonal) matrix has no fill with AMD.
+// Defaults: the simplicial factor with METIS ordering, faster than CHOLMOD's automatic choice in
+// factorisation and back-substitution, METIS for its smaller fill (its costlier analysis is done
+// once per run; bench/results/history-sim.md). A 1-D (tridiagonal) matrix has no fill with AMD.
 template <int D>
 PoissonSolver<D>::PoissonSolver(const AuxMesh<D>& mesh)
     : PoissonSolver(mesh, Factorisation::Simplicial, D == 1 ? Ordering::Amd : Ordering::Metis) {}

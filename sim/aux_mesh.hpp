@@ -103,7 +103,7 @@ class PoissonSolver {
   };
 
   // How CHOLMOD factors. Auto = CHOLMOD's own choice. The one-argument constructor uses Simplicial
-  // with METIS (AMD in 1-D), measured fastest with bench/bench_poisson.cpp on 2-D meshes.
+  // with METIS (AMD in 1-D), the fastest on 2-D meshes (bench/results/history-sim.md).
   enum class Factorisation { Auto, Simplicial, Supernodal };
   enum class Ordering { Auto, Amd, Metis, NestedDissection };
 

@@ -48,8 +48,8 @@ void LdlSolve::assign(std::int32_t n, const std::int32_t* p, const std::int32_t*
     split_[uj] = start_[uj] + in_task;
   }
   start_[static_cast<std::size_t>(n)] = static_cast<std::int32_t>(row_.size());
-  // Up to 65 536 columns the rows fit 16 bits: a third less to read per entry (measured on one
-  // thread at 195 x 195 cells: 1.40 -> 1.26 ms per solve).
+  // Up to 65 536 columns the rows fit 16 bits: a third less to read per entry (faster solves;
+  // bench/results/history-sim.md).
   row16_.clear();
   if (n <= 65536) {
     row16_.assign(row_.begin(), row_.end());

@@ -223,10 +223,9 @@ class MeshSums {
   // and derivative, W / C = (2 - q)_+^3 / 4 - (1 - q)_+^3; zero beyond q = 2 (also for far points
   // clamped into the outer bins, q as large as it gets, even infinite) and, for the gradient, at
   // q = 0 (dW/dr is zero there: no 0/0).
-  // q and 1/q come from sqrtpd and divpd. An approximate reciprocal square root (rsqrtps on q^2 in
-  // float, 12 bits, and three Newton steps in double for full precision, giving 1/q and q = q^2/q
-  // without either) was measured slower here, by 2.2x in sum() and 1.7x in the divergence: the
-  // divider runs beside the multiply and add pipes, which the 13 extra multiplies and adds load.
+  // q and 1/q come from sqrtpd and divpd: the divider runs beside the multiply and add pipes, so
+  // this is faster than an approximate reciprocal square root refined by Newton steps
+  // (bench/results/history-sim.md).
   static void kernel2(__m128d q2, __m128d& wq, __m128d* gq) {
     const __m128d q = _mm_sqrt_pd(q2), zero = _mm_setzero_pd();
     const __m128d t = _mm_max_pd(_mm_sub_pd(_mm_set1_pd(2.0), q), zero);
