@@ -101,7 +101,7 @@ Particles<2> cavity_particles(int n) {
   return ps;
 }
 
-// The state the SPH sums see: reals followed by ghosts, as Solver::build_neighbourhood lays it out,
+// The state the SPH sums see: reals followed by ghosts, as Neighbourhood::build lays it out,
 // with a smooth divergence-free velocity and density / pressure perturbations so that no term is 0.
 // Layouts: 0 the exact lattice in lattice order; 1 the lattice with every particle displaced by up
 // to kJitter dx per axis (as a running flow leaves them), in lattice order; 2 jittered and in

@@ -137,9 +137,11 @@ class Solver {
 
   OpenBoundaries<D> open_;
   // The neighbourhood is a cache of the particle state (ghosts, extended arrays, cell and pair
-  // lists): the queries on a const solver may build it when the state has none (after a failed
-  // step); the step's own builds do not depend on whether they did.
+  // lists), so the queries on a const solver may build it: every step ends with the neighbourhood
+  // of its new state, and only after a failed step does a query find none.
   mutable Neighbourhood<D> nb_;
+  // The mesh scheme keeps its bins and rho^n per neighbourhood as caches too; the const mesh
+  // queries (mesh_density_rms, mesh_divergence_rms) call into it.
   std::unique_ptr<PressureScheme<D>> scheme_;
 };
 
