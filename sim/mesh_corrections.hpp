@@ -329,7 +329,7 @@ class MeshCorrections : public PressureScheme<D> {
     sums_.sum(weight, out);
   }
 
-  // The extended particles (reals and ghosts) of the solver's current neighbourhood, sorted into
+  // The extended particles (reals and ghosts) of the current neighbourhood, sorted into
   // the mesh's bins (once per neighbourhood).
   void sort_into_bins() {
     if (bins_version_ == c_.nb.version()) return;
@@ -358,7 +358,7 @@ class MeshCorrections : public PressureScheme<D> {
   std::vector<double> rho_n_, rho_tilde_, rhs_, beta_, phi_, psi_, pressure_;
   std::vector<Vec<D>> u_div_;
   MeshSums<D> sums_;
-  std::uint64_t bins_version_ = 0;   // the solver's neighbourhood_version_ the bins were sorted at
+  std::uint64_t bins_version_ = 0;   // the neighbourhood's version() the bins were sorted at
   std::uint64_t rho_n_version_ = 0;  // ... and rho_n_ was computed at
   long cg_iterations_ = 0;           // PCG iterations of all solves so far
   double start_rms_ = 0;             // rho_n_rms() at the last projection's start
