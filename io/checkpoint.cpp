@@ -11,6 +11,7 @@
 #include <cstring>
 #include <new>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 namespace sph::io {
@@ -109,34 +110,53 @@ std::string non_finite(const char* what, const std::vector<double>& v, int per_p
   return {};
 }
 
+// The HDF5 types of a field's scalar type: in the file (little-endian), in memory, and its class.
+template <class T>
+struct H5Types;
+template <>
+struct H5Types<double> {
+  static hid_t file() { return H5T_IEEE_F64LE; }
+  static hid_t memory() { return H5T_NATIVE_DOUBLE; }
+  static constexpr H5T_class_t kClass = H5T_FLOAT;
+};
+template <>
+struct H5Types<std::int32_t> {
+  static hid_t file() { return H5T_STD_I32LE; }
+  static hid_t memory() { return H5T_NATIVE_INT32; }
+  static constexpr H5T_class_t kClass = H5T_INTEGER;
+};
+template <>
+struct H5Types<std::int64_t> {
+  static hid_t file() { return H5T_STD_I64LE; }
+  static hid_t memory() { return H5T_NATIVE_INT64; }
+  static constexpr H5T_class_t kClass = H5T_INTEGER;
+};
+
 // What is wrong with `c` as a checkpoint (shared by writer and reader), or "".
 std::string inconsistency(const Checkpoint& c) {
   if (c.dimension < 1 || c.dimension > 3) {
     return fmt::format("dimension {} (must be 1, 2 or 3)", c.dimension);
   }
   const std::size_t n = c.size();
-  const std::size_t nd = n * static_cast<std::size_t>(c.dimension);
-  auto count = [&](const char* name, std::size_t got, std::size_t want, const char* expect) {
-    return got == want ? std::string()
-                       : fmt::format("{} has {} values, expected {} = {}", name, got, expect, want);
-  };
-  for (const std::string& s :
-       {count("position", c.r.size(), nd, "particles x dimension"),
-        count("velocity", c.u.size(), nd, "particles x dimension"),
-        count("mass", c.m.size(), n, "particles"), count("density", c.rho.size(), n, "particles"),
-        count("pressure", c.p.size(), n, "particles"),
-        count("phase", c.phase.size(), n, "particles")}) {
-    if (!s.empty()) return s;
-  }
+  std::string why;
+  for_each_field(c, [&](const FieldInfo& f, const auto& v) {
+    const std::size_t want = n * static_cast<std::size_t>(f.components(c.dimension));
+    if (why.empty() && v.size() != want) {
+      why =
+          fmt::format("{} has {} values, expected {} = {}", f.checkpoint, v.size(),
+                      f.shape == FieldShape::Vector ? "particles x dimension" : "particles", want);
+    }
+  });
+  if (!why.empty()) return why;
   if (!std::isfinite(c.time)) return fmt::format("time is {}", c.time);
   if (!std::isfinite(c.dt)) return fmt::format("dt is {}", c.dt);
   if (c.step < 0) return fmt::format("step is {} (must not be negative)", c.step);
-  for (const std::string& s :
-       {non_finite("position", c.r, c.dimension), non_finite("velocity", c.u, c.dimension),
-        non_finite("mass", c.m, 1), non_finite("density", c.rho, 1)}) {
-    if (!s.empty()) return s;
-  }
-  return {};
+  for_each_field(c, [&](const FieldInfo& f, const auto& v) {
+    if constexpr (std::is_floating_point_v<typename std::decay_t<decltype(v)>::value_type>) {
+      if (why.empty() && f.finite) why = non_finite(f.checkpoint, v, f.components(c.dimension));
+    }
+  });
+  return why;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -228,13 +248,12 @@ class Writer {
 
     Handle parts(H5Gcreate2(file, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
     if (!parts.ok()) fail("cannot create group '/particles'");
-    dataset(parts, "position", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, dim}, c.r.data());
-    dataset(parts, "velocity", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n, dim}, c.u.data());
-    dataset(parts, "mass", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, c.m.data());
-    dataset(parts, "density", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, c.rho.data());
-    dataset(parts, "pressure", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {n}, c.p.data());
-    dataset(parts, "phase", H5T_STD_I32LE, H5T_NATIVE_INT32, {n}, c.phase.data());
-    dataset(parts, "id", H5T_STD_I64LE, H5T_NATIVE_INT64, {n}, c.id.data());
+    for_each_field(c, [&](const FieldInfo& f, const auto& v) {
+      using T = typename std::decay_t<decltype(v)>::value_type;
+      const std::vector<hsize_t> dims =
+          f.shape == FieldShape::Vector ? std::vector<hsize_t>{n, dim} : std::vector<hsize_t>{n};
+      dataset(parts, f.checkpoint, H5Types<T>::file(), H5Types<T>::memory(), dims, v.data());
+    });
     if (parts.close() < 0) fail("cannot close group '/particles'");
 
     Handle scalars(H5Gcreate2(file, "scalars", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
@@ -320,13 +339,12 @@ class Reader {
     const auto un = static_cast<hsize_t>(n);
     const auto ud = static_cast<hsize_t>(dim);
     const char* p = "/particles/";
-    c.r = dataset<double>(parts, p, "position", H5T_NATIVE_DOUBLE, H5T_FLOAT, {un, ud});
-    c.u = dataset<double>(parts, p, "velocity", H5T_NATIVE_DOUBLE, H5T_FLOAT, {un, ud});
-    c.m = dataset<double>(parts, p, "mass", H5T_NATIVE_DOUBLE, H5T_FLOAT, {un});
-    c.rho = dataset<double>(parts, p, "density", H5T_NATIVE_DOUBLE, H5T_FLOAT, {un});
-    c.p = dataset<double>(parts, p, "pressure", H5T_NATIVE_DOUBLE, H5T_FLOAT, {un});
-    c.phase = dataset<std::int32_t>(parts, p, "phase", H5T_NATIVE_INT32, H5T_INTEGER, {un});
-    c.id = dataset<std::int64_t>(parts, p, "id", H5T_NATIVE_INT64, H5T_INTEGER, {un});
+    for_each_field(c, [&](const FieldInfo& f, auto& v) {
+      using T = typename std::decay_t<decltype(v)>::value_type;
+      const std::vector<hsize_t> dims =
+          f.shape == FieldShape::Vector ? std::vector<hsize_t>{un, ud} : std::vector<hsize_t>{un};
+      v = dataset<T>(parts, p, f.checkpoint, H5Types<T>::memory(), H5Types<T>::kClass, dims);
+    });
     parts.close();
 
     Handle scalars = group(file, "scalars");

@@ -20,7 +20,7 @@
 //     case                  string dataset (scalar): the fully resolved case, TOML text
 //     rng_state             string dataset (scalar): std::mt19937_64 state (operator<<), may be ""
 //     solver_state          float64 [k]: extra solver numbers (k may be 0)
-//     particles/            group
+//     particles/            group: a dataset per field of SPH_PARTICLE_FIELDS (sim/particles.hpp)
 //       position            float64 [n][dimension]
 //       velocity            float64 [n][dimension]
 //       mass                float64 [n]
@@ -46,6 +46,7 @@
 #include <vector>
 
 #include "io/output.hpp"  // IoError
+#include "sim/particles.hpp"
 
 namespace sph::io {
 
@@ -59,11 +60,12 @@ struct Checkpoint {
   std::string program_version;  // e.g. "sph 0.1.0"
   double time = 0.0;
   long step = 0;
-  double dt = 0.0;                   // the last step taken
-  std::vector<double> r, u;          // positions and velocities, n*dimension values, particle-major
-  std::vector<double> m, rho, p;     // n values each
-  std::vector<std::int32_t> phase;   // n values
-  std::vector<std::int64_t> id;      // n values
+  double dt = 0.0;  // the last step taken
+  // One member per particle field of sim/particles.hpp, named after it (r, u, m, rho, p, phase,
+  // id): a vector field holds n*dimension values, particle-major, a scalar field n values.
+#define SPH_CHECKPOINT_MEMBER(name, type, ...) std::vector<type> name;
+  SPH_PARTICLE_FIELDS(SPH_CHECKPOINT_MEMBER)
+#undef SPH_CHECKPOINT_MEMBER
   std::int64_t next_id = 0;          // next id to hand out (inflow)
   std::string rng_state;             // textual state of std::mt19937_64 (operator<<), may be empty
   std::vector<double> solver_state;  // extra solver numbers needed bit-exactly, may be empty

@@ -33,12 +33,16 @@ void write_atomic(const std::filesystem::path& target,
 void write_text_atomic(const std::filesystem::path& target, const std::string& text);
 
 // particles_<step>.vtu: VTK XML unstructured grid, binary appended, zlib-compressed; one vertex
-// cell per particle; point arrays velocity (3 components, zero-padded for D < 3), density,
-// pressure, phase, id; field data TIME (and STEP). Positions are zero-padded to 3-D. Atomic.
+// cell per particle; one point array per particle field with a .vtu name in SPH_PARTICLE_FIELDS
+// (sim/particles.hpp), in its order: today velocity (3 components, zero-padded for D < 3),
+// density, pressure, phase, id; field data TIME, STEP and DIMENSION. Positions are the points,
+// zero-padded to 3-D. Atomic.
 template <int D>
 void write_vtu(const std::filesystem::path& file, const ParticleView<D>& view);
 
-// Everything read back from a .vtu written by write_vtu (for `sph render` and tests).
+// Everything read back from a .vtu written by write_vtu (for `sph render` and tests). read_vtu
+// requires every point array write_vtu writes; the members hold the positions and the arrays the
+// renderer uses.
 struct VtuData {
   int dimension = 2;  // inferred: 1, 2 or 3 from which coordinates are not all zero, or FieldData
   std::vector<double> x, y, z, ux, uy, uz, density, pressure;

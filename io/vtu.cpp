@@ -23,6 +23,8 @@
 #include <cstdio>
 #include <cstring>
 #include <mutex>
+#include <stdexcept>
+#include <type_traits>
 
 #include "io/output.hpp"
 
@@ -120,17 +122,36 @@ vtkNew<Array> named_array(const char* name, int components, vtkIdType tuples) {
   return a;
 }
 
+// The VTK array class of a field's scalar type.
+template <class T>
+struct VtkArrayOf;
+template <>
+struct VtkArrayOf<double> {
+  using type = vtkDoubleArray;
+};
+template <>
+struct VtkArrayOf<std::int32_t> {
+  using type = vtkIntArray;
+};
+template <>
+struct VtkArrayOf<std::int64_t> {
+  using type = vtkTypeInt64Array;
+};
+template <class T>
+using VtkArray = typename VtkArrayOf<T>::type;
+
 }  // namespace
 
 template <int D>
 void write_vtu(const std::filesystem::path& file, const ParticleView<D>& view) {
   static_assert(D >= 1 && D <= 3);
   const std::size_t n = view.size();
-  if (view.u.size() != n || view.rho.size() != n || view.p.size() != n || view.phase.size() != n ||
-      view.id.size() != n) {
-    throw std::invalid_argument(
-        fmt::format("write_vtu '{}': particle arrays of different lengths", file.string()));
-  }
+  for_each_field(view, [&](const FieldInfo& f, const auto& values) {
+    if (f.vtu != nullptr && values.size() != n) {
+      throw std::invalid_argument(
+          fmt::format("write_vtu '{}': particle arrays of different lengths", file.string()));
+    }
+  });
   const auto nv = static_cast<vtkIdType>(n);
 
   vtkNew<vtkPoints> points;
@@ -158,26 +179,26 @@ void write_vtu(const std::filesystem::path& file, const ParticleView<D>& view) {
   grid->SetPoints(points);
   grid->SetCells(VTK_VERTEX, cells);
 
-  auto velocity = named_array<vtkDoubleArray>("velocity", 3, nv);
-  auto density = named_array<vtkDoubleArray>("density", 1, nv);
-  auto pressure = named_array<vtkDoubleArray>("pressure", 1, nv);
-  auto phase = named_array<vtkIntArray>("phase", 1, nv);
-  auto id = named_array<vtkTypeInt64Array>("id", 1, nv);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto k = static_cast<vtkIdType>(i);
-    for (int c = 0; c < 3; ++c) velocity->SetTypedComponent(k, c, c < D ? view.u[i][c] : 0.0);
-    density->SetValue(k, view.rho[i]);
-    pressure->SetValue(k, view.p[i]);
-    phase->SetValue(k, view.phase[i]);
-    id->SetValue(k, view.id[i]);
-  }
+  // One point array per field with a .vtu name, in list order; vectors with 3 components.
   vtkPointData* pd = grid->GetPointData();
-  pd->AddArray(velocity);
-  pd->AddArray(density);
-  pd->AddArray(pressure);
-  pd->AddArray(phase);
-  pd->AddArray(id);
-  pd->SetActiveVectors("velocity");
+  for_each_field(view, [&](const FieldInfo& f, const auto& values) {
+    if (f.vtu == nullptr) return;
+    using Value = typename std::decay_t<decltype(values)>::value_type;
+    if constexpr (requires { Value::RowsAtCompileTime; }) {
+      auto a = named_array<VtkArray<typename Value::Scalar>>(f.vtu, 3, nv);
+      for (std::size_t i = 0; i < n; ++i) {
+        for (int c = 0; c < 3; ++c) {
+          a->SetTypedComponent(static_cast<vtkIdType>(i), c, c < D ? values[i][c] : 0.0);
+        }
+      }
+      pd->AddArray(a);
+    } else {
+      auto a = named_array<VtkArray<Value>>(f.vtu, 1, nv);
+      for (std::size_t i = 0; i < n; ++i) a->SetValue(static_cast<vtkIdType>(i), values[i]);
+      pd->AddArray(a);
+    }
+  });
+  pd->SetActiveVectors(field_info(Field::u).vtu);
 
   auto time = named_array<vtkDoubleArray>("TIME", 1, 1);
   time->SetValue(0, view.time);
@@ -252,11 +273,16 @@ VtuData read_vtu(const std::filesystem::path& file) {
     }
     return a;
   };
-  vtkDataArray* velocity = array(pd, "velocity", 3, n);
-  vtkDataArray* density = array(pd, "density", 1, n);
-  vtkDataArray* pressure = array(pd, "pressure", 1, n);
-  vtkDataArray* phase = array(pd, "phase", 1, n);
-  vtkDataArray* id = array(pd, "id", 1, n);
+  // Every point array the writer writes must be there with its components, in list order.
+  for (const FieldInfo& f : kParticleFields) {
+    if (f.vtu != nullptr) array(pd, f.vtu, f.shape == FieldShape::Vector ? 3 : 1, n);
+  }
+  // VtuData names its arrays after what they hold.
+  vtkDataArray* velocity = pd->GetArray(field_info(Field::u).vtu);
+  vtkDataArray* density = pd->GetArray(field_info(Field::rho).vtu);
+  vtkDataArray* pressure = pd->GetArray(field_info(Field::p).vtu);
+  vtkDataArray* phase = pd->GetArray(field_info(Field::phase).vtu);
+  vtkDataArray* id = pd->GetArray(field_info(Field::id).vtu);
 
   VtuData out;
   const auto un = static_cast<std::size_t>(n);
