@@ -15,6 +15,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "io/checkpoint.hpp"
@@ -60,16 +61,19 @@ Checkpoint sample(int dim, std::size_t n, bool extras) {
   c.time = 0.1 + 0.2;
   c.step = 123456789012L;
   c.dt = 1.0 / 3.0e4;
-  c.r = tricky(n * static_cast<std::size_t>(dim), rng);
-  c.u = tricky(n * static_cast<std::size_t>(dim), rng);
-  c.m = tricky(n, rng);
-  c.rho = tricky(n, rng);
-  c.p = tricky(n, rng);
-  if (n > 0) c.p[0] = std::numeric_limits<double>::quiet_NaN();  // pressure is not checked
-  for (std::size_t i = 0; i < n; ++i) {
-    c.phase.push_back(static_cast<std::int32_t>(i % 3) - 1);
-    c.id.push_back(static_cast<std::int64_t>(i) * 4000000000LL);
-  }
+  // Every particle field of the list: floating-point ones tricky, integer ones spread out.
+  sph::for_each_field(c, [&](const sph::FieldInfo& f, auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    const std::size_t count = n * static_cast<std::size_t>(f.components(dim));
+    if constexpr (std::is_floating_point_v<T>) {
+      v = tricky(count, rng);
+      if (!f.finite && count > 0) v[0] = std::numeric_limits<T>::quiet_NaN();  // not checked
+    } else if constexpr (sizeof(T) == 4) {
+      for (std::size_t i = 0; i < count; ++i) v.push_back(static_cast<T>(i % 3) - 1);
+    } else {
+      for (std::size_t i = 0; i < count; ++i) v.push_back(static_cast<T>(i) * 4000000000LL);
+    }
+  });
   c.next_id = static_cast<std::int64_t>(n) * 4000000000LL;
   if (extras) {
     std::ostringstream os;
@@ -89,13 +93,9 @@ void expect_bit_identical(const Checkpoint& a, const Checkpoint& b) {
   EXPECT_TRUE(same_bits(a.time, b.time));
   EXPECT_EQ(a.step, b.step);
   EXPECT_TRUE(same_bits(a.dt, b.dt));
-  EXPECT_TRUE(same_bits(a.r, b.r));
-  EXPECT_TRUE(same_bits(a.u, b.u));
-  EXPECT_TRUE(same_bits(a.m, b.m));
-  EXPECT_TRUE(same_bits(a.rho, b.rho));
-  EXPECT_TRUE(same_bits(a.p, b.p));
-  EXPECT_EQ(a.phase, b.phase);
-  EXPECT_EQ(a.id, b.id);
+  sph::for_each_field(a, b, [](const sph::FieldInfo& f, const auto& x, const auto& y) {
+    EXPECT_TRUE(same_bits(x, y)) << f.name;
+  });
   EXPECT_EQ(a.next_id, b.next_id);
   EXPECT_EQ(a.rng_state, b.rng_state);
   EXPECT_TRUE(same_bits(a.solver_state, b.solver_state));

@@ -81,7 +81,7 @@ TEST(ParticleFields, ListIsComplete) {
     ASSERT_NE(f.meaning, nullptr) << f.name;
     EXPECT_GT(std::strlen(f.meaning), 3u) << f.name;
   }
-  EXPECT_EQ(sph::kParticleFieldCount, 7u);
+  EXPECT_EQ(sph::kParticleFieldCount, names.size());
   EXPECT_STREQ(sph::field_info(sph::Field::u).name, "u");
   EXPECT_STREQ(sph::field_info(sph::Field::id).checkpoint, "id");
   EXPECT_EQ(sph::field_info(sph::Field::m).vtu, nullptr);  // masses are not written to the .vtu
