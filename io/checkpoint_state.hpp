@@ -7,7 +7,7 @@
 #include <utility>
 
 #include "io/checkpoint.hpp"
-#include "sim/solver_state.hpp"
+#include "sim/solver.hpp"
 
 namespace sph::io {
 
@@ -29,8 +29,9 @@ IoError restart_error(const StateMismatch& e, const std::filesystem::path& file,
                       const std::string& case_origin);
 
 // A solver of `params` continuing the run saved in `c` (read from `file`): state_from_checkpoint
-// then make_solver, the state's mismatches with the scene as IoErrors (restart_error). Throws
-// std::invalid_argument as the Solver constructor does for unusable parameters.
+// then the Solver constructor from the state, the state's mismatches with the scene as IoErrors
+// (restart_error). Throws std::invalid_argument as the Solver constructor does for unusable
+// parameters.
 template <int D>
 std::unique_ptr<Solver<D>> restart_solver(const SolverParams<D>& params, const Checkpoint& c,
                                           const std::filesystem::path& file,
@@ -38,7 +39,7 @@ std::unique_ptr<Solver<D>> restart_solver(const SolverParams<D>& params, const C
                                           const std::string& case_origin) {
   SolverState<D> state = state_from_checkpoint<D>(c, file, scene, case_origin);
   try {
-    return make_solver(params, std::move(state));
+    return std::make_unique<Solver<D>>(params, std::move(state));
   } catch (const StateMismatch& e) {
     throw restart_error(e, file, case_origin);
   }

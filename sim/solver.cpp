@@ -365,6 +365,33 @@ Zone Solver<D>::zone_of(const Vec<D>& x) const {
 }
 
 template <int D>
+Solver<D>::Solver(const SolverParams<D>& params, SolverState<D> state)
+    : Solver(params, std::move(state.particles), state.time, state.step) {
+  restore_counters(state.last_dt, state.wall_reflections);
+  if (!has_open_boundaries()) return;
+  if (!state.open_boundaries || state.open_boundaries->rng.empty())
+    throw StateMismatch(StateMismatch::Reason::NoOpenBoundaryState,
+                        "holds no inlet state (random-number state)");
+  try {
+    restore_open_boundary_state(*state.open_boundaries);
+  } catch (const std::invalid_argument& e) {
+    throw StateMismatch(StateMismatch::Reason::OpenBoundaryState, e.what());
+  }
+}
+
+template <int D>
+SolverState<D> Solver<D>::state() const {
+  SolverState<D> s;
+  s.particles = ps_;
+  s.time = time_;
+  s.step = step_;
+  s.last_dt = last_dt_;
+  s.wall_reflections = wall_reflections_;
+  if (has_open_boundaries()) s.open_boundaries = open_boundary_state();
+  return s;
+}
+
+template <int D>
 OpenBoundaryState Solver<D>::open_boundary_state() const {
   return open_.state();
 }

@@ -13,6 +13,7 @@
 #include "particles.hpp"
 #include "pressure_scheme.hpp"
 #include "scheme.hpp"
+#include "solver_state.hpp"
 #include "step_timings.hpp"
 
 #include <memory>
@@ -25,6 +26,14 @@ template <int D>
 class Solver {
  public:
   Solver(const SolverParams<D>& params, Particles<D> initial, double time = 0.0, long step = 0);
+  // A solver of `params` continuing from a saved state (a restart). Throws std::invalid_argument
+  // as the constructor above, and StateMismatch if the scene has open boundaries and the state has
+  // none or no random-number state (Reason::NoOpenBoundaryState), or one that does not fit, e.g.
+  // another number of inlet slots (Reason::OpenBoundaryState). The open-boundary state of a scene
+  // without open boundaries is ignored.
+  Solver(const SolverParams<D>& params, SolverState<D> state);
+  // The complete restart state: what the next step needs, bit for bit.
+  SolverState<D> state() const;
   ~Solver();
   Solver(const Solver&) = delete;
   Solver& operator=(const Solver&) = delete;

@@ -81,16 +81,16 @@ class StateCheckpoint : public sph::testing::TempDirTest {
   void check_exact_restart(const sph::cases::Scene<D>& scene, int n) {
     sph::Solver<D> a(scene.params, scene.particles);
     for (int i = 0; i < n; ++i) a.step();
-    const SolverState<D> saved = sph::solver_state(a);
+    const SolverState<D> saved = a.state();
     const SolverState<D> back = round_trip(saved, scene.name);
     expect_same_state(saved, back);
-    auto b = sph::make_solver(scene.params, back);
-    expect_same_state(saved, sph::solver_state(*b));
+    auto b = std::make_unique<sph::Solver<D>>(scene.params, back);
+    expect_same_state(saved, b->state());
     for (int i = 0; i < n; ++i) {
       a.step();
       b->step();
     }
-    expect_same_state(sph::solver_state(a), sph::solver_state(*b));
+    expect_same_state(a.state(), b->state());
   }
   fs::path file() const { return dir_ / "checkpoint.h5"; }
 };
@@ -180,7 +180,7 @@ TEST_F(StateCheckpoint, InletStateThatDoesNotFitIsRefused) {
   const auto scene = shipped_scene<2>("channel-inflow", {"particles.spacing=0.1"});
   sph::Solver<2> a(scene.params, scene.particles);
   a.step();
-  const sph::io::Checkpoint good = sph::io::to_checkpoint(sph::solver_state(a), scene.name, "");
+  const sph::io::Checkpoint good = sph::io::to_checkpoint(a.state(), scene.name, "");
   const std::string f = "checkpoint '" + file().string() + "': ";
   EXPECT_EQ(inflow_restart_error(scene, good, file()), "");
 
@@ -207,7 +207,7 @@ TEST_F(StateCheckpoint, InletStateThatDoesNotFitIsRefused) {
 TEST_F(StateCheckpoint, UnusableParametersAreTheSolversError) {
   auto scene = shipped_scene<2>("channel-inflow", {"particles.spacing=0.1"});
   sph::Solver<2> a(scene.params, scene.particles);
-  const sph::io::Checkpoint c = sph::io::to_checkpoint(sph::solver_state(a), scene.name, "");
+  const sph::io::Checkpoint c = sph::io::to_checkpoint(a.state(), scene.name, "");
   scene.params.h = 0.0;
   EXPECT_THROW(sph::io::restart_solver<2>(scene.params, c, file(), scene.name, "channel.toml"),
                std::invalid_argument);
@@ -218,7 +218,7 @@ TEST_F(StateCheckpoint, InletStateOfAClosedSceneIsIgnored) {
   const auto scene = shipped_scene<1>("damping-1d", {});
   sph::Solver<1> a(scene.params, scene.particles);
   ASSERT_FALSE(a.has_open_boundaries());
-  sph::io::Checkpoint c = sph::io::to_checkpoint(sph::solver_state(a), scene.name, "");
+  sph::io::Checkpoint c = sph::io::to_checkpoint(a.state(), scene.name, "");
   c.rng_state = "not a random-number state";
   c.solver_state = {1.0, 2.0};
   auto b = sph::io::restart_solver<1>(scene.params, c, file(), scene.name, "damping.toml");
