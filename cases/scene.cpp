@@ -74,15 +74,17 @@ struct Fluid {
   }
 };
 
-}  // namespace
+// The expressions' contexts: in the coordinates (regions, initial velocity), and in the
+// coordinates and t (inlet profiles, body-force field).
+struct Contexts {
+  ExpressionContext space, spacetime;
+};
 
-template <int D>
-Scene<D> build_scene(const io::Config& cfg) {
-  Scene<D> sc;
-  sc.name = cfg.get_string("case.name");
-  // The name becomes a folder under output/: a plain name only.
-  const bool plain = !sc.name.empty() && sc.name != "." && sc.name != ".." &&
-                     sc.name.find_first_not_of(
+// [case]: the name becomes a folder under output/, so a plain name only.
+std::string scene_name(const io::Config& cfg) {
+  std::string name = cfg.get_string("case.name");
+  const bool plain = !name.empty() && name != "." && name != ".." &&
+                     name.find_first_not_of(
                          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
                          "0123456789-_.") == std::string::npos;
   if (!plain)
@@ -90,91 +92,122 @@ Scene<D> build_scene(const io::Config& cfg) {
         cfg, "case.name",
         fmt::format(
             "must be a plain name (letters, digits, '-', '_', '.'; not empty, no '/'), got '{}'",
-            sc.name));
-  auto& p = sc.params;
-  p.domain.lo = vector_key<D>(cfg, "domain.lo", true);
-  p.domain.hi = vector_key<D>(cfg, "domain.hi", true);
+            name));
+  return name;
+}
+
+// [domain]: the rectangular box.
+template <int D>
+Box<D> build_domain(const io::Config& cfg) {
+  Box<D> domain;
+  domain.lo = vector_key<D>(cfg, "domain.lo", true);
+  domain.hi = vector_key<D>(cfg, "domain.hi", true);
   for (int k = 0; k < D; ++k)
-    if (!(p.domain.hi[k] > p.domain.lo[k]))
+    if (!(domain.hi[k] > domain.lo[k]))
       case_error(cfg, "domain.hi",
                  fmt::format("must exceed domain.lo in every component (axis {} has size {})",
-                             k + 1, p.domain.hi[k] - p.domain.lo[k]));
+                             k + 1, domain.hi[k] - domain.lo[k]));
+  return domain;
+}
 
-  // The [constants] of the expressions.
+// [constants]: the named numbers of the expressions.
+template <int D>
+Contexts build_contexts(const io::Config& cfg) {
   Constants constants;
   for (const auto& path : cfg.keys_of("constants"))
     constants.emplace_back(path.substr(path.rfind('.') + 1), cfg.get_float(path));
-  {
-    std::string bad;
-    const std::string why = check_constant_names(constants, bad);
-    if (!why.empty()) case_error(cfg, "constants." + bad, why);
-  }
-  // Expressions in the coordinates (regions, initial velocity) and in the coordinates and t.
-  const ExpressionContext space{cfg.origin(), D, false, constants};
-  const ExpressionContext spacetime{cfg.origin(), D, true, constants};
+  std::string bad;
+  const std::string why = check_constant_names(constants, bad);
+  if (!why.empty()) case_error(cfg, "constants." + bad, why);
+  return {{cfg.origin(), D, false, constants}, {cfg.origin(), D, true, constants}};
+}
 
+// The largest inflow speed of an inlet profile over side s of axis k at t = 0, sampled on a grid
+// of points over the face (it feeds the velocity scale).
+template <int D>
+double inflow_speed(const io::Config& cfg, const VectorExpression<D>& u_in,
+                    const std::string& profile, const Box<D>& domain, int k, int s) {
+  constexpr int kSamples = 17;
+  long total = 1;
+  for (int b = 0; b < D - 1; ++b) total *= kSamples;
+  double speed = 0.0;
+  for (long i = 0; i < total; ++i) {
+    Vec<D> x;
+    long rem = i;
+    for (int b = 0; b < D; ++b) {
+      if (b == k) {
+        x[b] = s == 0 ? domain.lo[b] : domain.hi[b];
+        continue;
+      }
+      const double f = static_cast<double>(rem % kSamples) / (kSamples - 1);
+      rem /= kSamples;
+      x[b] = domain.lo[b] + f * (domain.hi[b] - domain.lo[b]);
+    }
+    speed = std::max(speed, finite_value<D>(cfg, u_in, profile, x, 0.0).norm());
+  }
+  return speed;
+}
+
+// [boundary.<side>] of side s (0: lo, 1: hi) of axis k. Returns the side's speed for the velocity
+// scale: a wall's velocity, an inlet's largest inflow speed at t = 0, else 0.
+template <int D>
+double build_side(const io::Config& cfg, const Box<D>& domain, int k, int s,
+                  const ExpressionContext& spacetime, Side<D>& side) {
+  const std::string base = std::string("boundary.") + kSideNames[2 * k + s];
+  double speed = 0.0;
+  side.kind = side_kind(cfg.get_string(base + ".kind"));
+  side.velocity = vector_key<D>(cfg, base + ".velocity", false);
+  const bool inlet = side.kind == SideKind::Inlet, outlet = side.kind == SideKind::Outlet;
+  if (side.kind == SideKind::NoSlip || side.kind == SideKind::FreeSlip) {
+    if (side.velocity[k] != 0.0)
+      case_error(cfg, base + ".velocity", "a wall cannot move along its own normal");
+    speed = side.velocity.norm();
+  }
+  const std::string kind_name = cfg.get_string(base + ".kind");
+  if ((inlet || outlet) && side.velocity.norm() != 0.0)
+    case_error(cfg, base + ".velocity",
+               fmt::format("is for walls: an {} has no wall velocity{}", kind_name,
+                           inlet ? fmt::format(" (its inflow velocity is {}.profile)", base)
+                                 : std::string()));
+  side.zone_width = cfg.get_float(base + ".zone_width");
+  if (!(inlet || outlet) && side.zone_width != 0.0)
+    case_error(cfg, base + ".zone_width",
+               fmt::format("is for inlet and outlet sides only (this side is {})", kind_name));
+  side.phase = static_cast<int>(cfg.get_int(base + ".phase"));
+  if (!inlet && side.phase != 0)
+    case_error(cfg, base + ".phase",
+               fmt::format("is for inlet sides only (this side is {})", kind_name));
+  const std::string profile = base + ".profile";
+  if (inlet) {
+    if (!cfg.has(profile))
+      case_error(cfg, profile,
+                 fmt::format("an inlet needs its inflow velocity: {} expression{} in x, y, z "
+                             "and t",
+                             D, D > 1 ? "s" : ""));
+    const VectorExpression<D> u_in(cfg.get_strings(profile), spacetime, profile);
+    speed = inflow_speed<D>(cfg, u_in, profile, domain, k, s);
+    side.profile = u_in;
+  } else if (cfg.has(profile)) {
+    case_error(cfg, profile, fmt::format("is for inlet sides only (this side is {})", kind_name));
+  }
+  return speed;
+}
+
+// [boundary.*]: the sides, periodic in pairs, an inlet only with an outlet. Returns the largest
+// wall or inflow speed (the default velocity scale).
+template <int D>
+double build_boundaries(const io::Config& cfg, const ExpressionContext& spacetime,
+                        SolverParams<D>& p) {
   double wall_speed = 0.0;
   std::string first_inlet;  // key of the first inlet side's kind
   bool has_outlet = false;
   for (int k = 0; k < D; ++k)
     for (int s = 0; s < 2; ++s) {
-      const std::string base = std::string("boundary.") + kSideNames[2 * k + s];
       auto& side = p.sides[k][s];
-      side.kind = side_kind(cfg.get_string(base + ".kind"));
-      side.velocity = vector_key<D>(cfg, base + ".velocity", false);
-      const bool inlet = side.kind == SideKind::Inlet, outlet = side.kind == SideKind::Outlet;
-      if (side.kind == SideKind::NoSlip || side.kind == SideKind::FreeSlip) {
-        if (side.velocity[k] != 0.0)
-          case_error(cfg, base + ".velocity", "a wall cannot move along its own normal");
-        wall_speed = std::max(wall_speed, side.velocity.norm());
-      }
-      const std::string kind_name = cfg.get_string(base + ".kind");
-      if ((inlet || outlet) && side.velocity.norm() != 0.0)
-        case_error(cfg, base + ".velocity",
-                   fmt::format("is for walls: an {} has no wall velocity{}", kind_name,
-                               inlet ? fmt::format(" (its inflow velocity is {}.profile)", base)
-                                     : std::string()));
-      side.zone_width = cfg.get_float(base + ".zone_width");
-      if (!(inlet || outlet) && side.zone_width != 0.0)
-        case_error(cfg, base + ".zone_width",
-                   fmt::format("is for inlet and outlet sides only (this side is {})", kind_name));
-      side.phase = static_cast<int>(cfg.get_int(base + ".phase"));
-      if (!inlet && side.phase != 0)
-        case_error(cfg, base + ".phase",
-                   fmt::format("is for inlet sides only (this side is {})", kind_name));
-      const std::string profile = base + ".profile";
-      if (inlet) {
-        if (first_inlet.empty()) first_inlet = base + ".kind";
-        if (!cfg.has(profile))
-          case_error(cfg, profile,
-                     fmt::format("an inlet needs its inflow velocity: {} expression{} in x, y, z "
-                                 "and t",
-                                 D, D > 1 ? "s" : ""));
-        const VectorExpression<D> u_in(cfg.get_strings(profile), spacetime, profile);
-        // The inflow speed over the face at t = 0 (a grid of points) feeds the velocity scale.
-        constexpr int kSamples = 17;
-        long total = 1;
-        for (int b = 0; b < D - 1; ++b) total *= kSamples;
-        for (long i = 0; i < total; ++i) {
-          Vec<D> x;
-          long rem = i;
-          for (int b = 0; b < D; ++b) {
-            if (b == k) {
-              x[b] = s == 0 ? p.domain.lo[b] : p.domain.hi[b];
-              continue;
-            }
-            const double f = static_cast<double>(rem % kSamples) / (kSamples - 1);
-            rem /= kSamples;
-            x[b] = p.domain.lo[b] + f * (p.domain.hi[b] - p.domain.lo[b]);
-          }
-          wall_speed = std::max(wall_speed, finite_value<D>(cfg, u_in, profile, x, 0.0).norm());
-        }
-        side.profile = u_in;
-      } else if (cfg.has(profile)) {
-        case_error(cfg, profile,
-                   fmt::format("is for inlet sides only (this side is {})", kind_name));
-      }
-      has_outlet = has_outlet || outlet;
+      wall_speed = std::max(wall_speed, build_side<D>(cfg, p.domain, k, s, spacetime, side));
+      if (side.kind == SideKind::Inlet && first_inlet.empty())
+        first_inlet = std::string("boundary.") + kSideNames[2 * k + s] + ".kind";
+      has_outlet = has_outlet || side.kind == SideKind::Outlet;
     }
   for (int k = 0; k < D; ++k) {
     const bool lo = p.sides[k][0].kind == SideKind::Periodic,
@@ -187,25 +220,40 @@ Scene<D> build_scene(const io::Config& cfg) {
     case_error(cfg, first_inlet,
                "an inlet needs an outlet side somewhere (the particles that enter must be able to "
                "leave)");
+  return wall_speed;
+}
 
-  // Particles.
+// The size of the initial particles ([particles] before the positions).
+template <int D>
+struct Layout {
+  std::string kind;         // particles.layout
+  double dx = 0.0;          // spacing
+  long count = 0;           // particles.count (0: from the spacing)
+  double volume = 1.0;      // of the domain
+  std::string spacing_key;  // the key the spacing comes from, for messages
+};
+
+// [particles]: spacing or count, refused when absurd or larger than the domain; the smoothing
+// length and the solver's particle-related parameters.
+template <int D>
+Layout<D> build_layout(const io::Config& cfg, SolverParams<D>& p) {
+  Layout<D> lay;
   const Vec<D> ext = p.domain.extent();
-  double volume = 1.0;
-  for (int k = 0; k < D; ++k) volume *= ext[k];
-  const std::string layout = cfg.get_string("particles.layout");
+  for (int k = 0; k < D; ++k) lay.volume *= ext[k];
+  lay.kind = cfg.get_string("particles.layout");
   double dx = cfg.get_float("particles.spacing");
-  const long count = static_cast<long>(cfg.get_int("particles.count"));
-  if (dx <= 0 && count <= 0)
+  lay.count = static_cast<long>(cfg.get_int("particles.count"));
+  if (dx <= 0 && lay.count <= 0)
     case_error(cfg, "particles.spacing", "give a spacing > 0 or particles.count > 0");
-  const std::string spacing_key = dx > 0 ? "particles.spacing" : "particles.count";
-  if (dx <= 0) dx = std::pow(volume / static_cast<double>(count), 1.0 / D);
-  sc.spacing = dx;
+  lay.spacing_key = dx > 0 ? "particles.spacing" : "particles.count";
+  if (dx <= 0) dx = std::pow(lay.volume / static_cast<double>(lay.count), 1.0 / D);
+  lay.dx = dx;
   // Refuse absurd sizes before any rounding or allocation.
   constexpr double kMaxParticles = 1e8;
-  const double wanted =
-      layout == "random" && count > 0 ? static_cast<double>(count) : volume / std::pow(dx, D);
+  const double wanted = lay.kind == "random" && lay.count > 0 ? static_cast<double>(lay.count)
+                                                              : lay.volume / std::pow(dx, D);
   if (!(wanted <= kMaxParticles))
-    case_error(cfg, spacing_key,
+    case_error(cfg, lay.spacing_key,
                fmt::format("asks for {:.3g} particles (limit {:.0e})", wanted, kMaxParticles));
   for (int k = 0; k < D; ++k)
     if (ext[k] < dx)
@@ -216,49 +264,65 @@ Scene<D> build_scene(const io::Config& cfg) {
   p.spacing = dx;  // the particles an inlet creates are of this size
   p.seed = static_cast<std::uint64_t>(cfg.get_int("particles.seed"));
   // Renumber the particles in cell order every 20 steps (2-D and 3-D; a 1-D line stays ordered
-  // by itself): neighbours then sit together in memory (measured 5-10 % faster pair loops once
-  // the flow has disordered them).
+  // by itself): neighbours then sit together in memory once the flow has disordered them.
   p.reorder_every = D >= 2 ? 20 : 0;
+  return lay;
+}
 
-  // The fluids: [fluid] is phase 0, [fluid2] ... [fluid4] phases 1..3.
+// [fluid2.box]: [lo..., hi...].
+template <int D>
+Box<D> fluid_box(const io::Config& cfg, const std::string& key) {
+  const auto& b = cfg.get_array(key);
+  if (b.size() != static_cast<std::size_t>(2 * D))
+    case_error(cfg, key,
+               fmt::format("needs {} numbers for a {}-D case ([lo..., hi...]), got {}", 2 * D, D,
+                           b.size()));
+  Box<D> box;
+  for (int k = 0; k < D; ++k) {
+    box.lo[k] = b[static_cast<std::size_t>(k)];
+    box.hi[k] = b[static_cast<std::size_t>(D + k)];
+    if (!(box.hi[k] > box.lo[k]))
+      case_error(cfg, key,
+                 fmt::format("the upper corner must exceed the lower one (axis {}: {} to {})",
+                             k + 1, box.lo[k], box.hi[k]));
+  }
+  return box;
+}
+
+// [fluid<f>] (f = 2 ... 4, phase f - 1) when the case has `known` fluids before it.
+template <int D>
+Fluid<D> build_extra_fluid(const io::Config& cfg, int f, std::size_t known,
+                           const ExpressionContext& space) {
+  Fluid<D> fl;
+  fl.table = "fluid" + std::to_string(f);
+  const std::string& table = fl.table;
+  if (known != static_cast<std::size_t>(f - 1))
+    case_error(cfg, table + ".density",
+               fmt::format("[{}] needs [fluid{}] (the fluids are numbered without gaps)", table,
+                           known + 1));
+  fl.rho0 = cfg.get_float(table + ".density");
+  fl.nu = cfg.get_float(table + ".viscosity");
+  const std::string& region = cfg.get_string(table + ".region");
+  if (!region.empty()) fl.region.emplace(region, space, table + ".region");
+  if (cfg.has(table + ".box")) fl.box = fluid_box<D>(cfg, table + ".box");
+  if (!fl.region && !fl.box)
+    case_error(cfg, table + ".region",
+               fmt::format("[{}] needs a region or a box (where its particles are)", table));
+  return fl;
+}
+
+// [fluid] ... [fluid4]: the fluids by phase, their densities against scheme.density, the inlets'
+// phases against them; the solver's rho0, nu and phases.
+template <int D>
+std::vector<Fluid<D>> build_fluids(const io::Config& cfg, const ExpressionContext& space,
+                                   SolverParams<D>& p) {
   std::vector<Fluid<D>> fluids(1);
   fluids[0].table = "fluid";
   fluids[0].rho0 = cfg.get_float("fluid.density");
   fluids[0].nu = cfg.get_float("fluid.viscosity");
   for (int f = 2; f <= 4; ++f) {
-    Fluid<D> fl;
-    fl.table = "fluid" + std::to_string(f);
-    if (!cfg.has_table(fl.table)) continue;
-    if (fluids.size() != static_cast<std::size_t>(f - 1))
-      case_error(cfg, fl.table + ".density",
-                 fmt::format("[{}] needs [fluid{}] (the fluids are numbered without gaps)",
-                             fl.table, fluids.size() + 1));
-    fl.rho0 = cfg.get_float(fl.table + ".density");
-    fl.nu = cfg.get_float(fl.table + ".viscosity");
-    const std::string& region = cfg.get_string(fl.table + ".region");
-    if (!region.empty()) fl.region.emplace(region, space, fl.table + ".region");
-    if (cfg.has(fl.table + ".box")) {
-      const std::string key = fl.table + ".box";
-      const auto& b = cfg.get_array(key);
-      if (b.size() != static_cast<std::size_t>(2 * D))
-        case_error(cfg, key,
-                   fmt::format("needs {} numbers for a {}-D case ([lo..., hi...]), got {}", 2 * D,
-                               D, b.size()));
-      Box<D> box;
-      for (int k = 0; k < D; ++k) {
-        box.lo[k] = b[static_cast<std::size_t>(k)];
-        box.hi[k] = b[static_cast<std::size_t>(D + k)];
-        if (!(box.hi[k] > box.lo[k]))
-          case_error(cfg, key,
-                     fmt::format("the upper corner must exceed the lower one (axis {}: {} to {})",
-                                 k + 1, box.lo[k], box.hi[k]));
-      }
-      fl.box = box;
-    }
-    if (!fl.region && !fl.box)
-      case_error(cfg, fl.table + ".region",
-                 fmt::format("[{}] needs a region or a box (where its particles are)", fl.table));
-    fluids.push_back(std::move(fl));
+    if (cfg.has_table("fluid" + std::to_string(f)))
+      fluids.push_back(build_extra_fluid<D>(cfg, f, fluids.size(), space));
   }
   p.rho0 = fluids[0].rho0;
   p.nu = fluids[0].nu;
@@ -278,61 +342,62 @@ Scene<D> build_scene(const io::Config& cfg) {
                                p.sides[k][s].phase, p.sides[k][s].phase + 1));
   if (fluids.size() > 1)
     for (const auto& fl : fluids) p.phases.push_back(PhaseParams{fl.rho0, fl.nu});
+  return fluids;
+}
 
-  std::optional<ScalarExpression> region;
-  if (const std::string& r = cfg.get_string("particles.region"); !r.empty())
-    region.emplace(r, space, "particles.region");
-
+// The positions of the layout over the whole domain (before particles.region): random, or the
+// cell centres of a lattice of spacing dx, jittered or not.
+template <int D>
+std::vector<Vec<D>> layout_positions(const io::Config& cfg, const Box<D>& domain,
+                                     const Layout<D>& lay) {
+  const Vec<D> ext = domain.extent();
+  const double dx = lay.dx;
   std::mt19937_64 rng(static_cast<std::uint64_t>(cfg.get_int("particles.seed")));
   std::uniform_real_distribution<double> uni(0.0, 1.0);
   const double jitter_amp = cfg.get_float("particles.jitter");
   std::vector<Vec<D>> pos;
-  std::size_t n_layout = 0;  // positions of the layout before particles.region
-  if (layout == "random") {
-    const long n = count > 0 ? count : std::lround(volume / std::pow(dx, D));
+  if (lay.kind == "random") {
+    const long n = lay.count > 0 ? lay.count : std::lround(lay.volume / std::pow(dx, D));
     while (static_cast<long>(pos.size()) < n) {
       Vec<D> x;
-      for (int k = 0; k < D; ++k) x[k] = p.domain.lo[k] + uni(rng) * ext[k];
+      for (int k = 0; k < D; ++k) x[k] = domain.lo[k] + uni(rng) * ext[k];
       pos.push_back(x);
     }
-    n_layout = pos.size();
-  } else {
-    std::array<long, D> n{};
-    Vec<D> step;
-    long total = 1;
+    return pos;
+  }
+  std::array<long, D> n{};
+  Vec<D> step;
+  long total = 1;
+  for (int k = 0; k < D; ++k) {
+    n[k] = std::max(1L, std::lround(ext[k] / dx));
+    step[k] = ext[k] / static_cast<double>(n[k]);
+    if (std::abs(step[k] - dx) > 1e-6 * dx)
+      case_error(cfg, lay.spacing_key,
+                 fmt::format("spacing {} does not divide the domain size {} along axis {} "
+                             "(nearest fitting spacing {})",
+                             dx, ext[k], k + 1, step[k]));
+    total *= n[k];
+  }
+  for (long i = 0; i < total; ++i) {
+    long rem = i;
+    Vec<D> x;
     for (int k = 0; k < D; ++k) {
-      n[k] = std::max(1L, std::lround(ext[k] / dx));
-      step[k] = ext[k] / static_cast<double>(n[k]);
-      if (std::abs(step[k] - dx) > 1e-6 * dx)
-        case_error(cfg, spacing_key,
-                   fmt::format("spacing {} does not divide the domain size {} along axis {} "
-                               "(nearest fitting spacing {})",
-                               dx, ext[k], k + 1, step[k]));
-      total *= n[k];
+      const long ik = rem % n[k];
+      rem /= n[k];
+      const double jitter = lay.kind == "jittered" ? jitter_amp * (2.0 * uni(rng) - 1.0) : 0.0;
+      x[k] = domain.lo[k] + (static_cast<double>(ik) + 0.5 + jitter) * step[k];
     }
-    for (long i = 0; i < total; ++i) {
-      long rem = i;
-      Vec<D> x;
-      for (int k = 0; k < D; ++k) {
-        const long ik = rem % n[k];
-        rem /= n[k];
-        const double jitter = layout == "jittered" ? jitter_amp * (2.0 * uni(rng) - 1.0) : 0.0;
-        x[k] = p.domain.lo[k] + (static_cast<double>(ik) + 0.5 + jitter) * step[k];
-      }
-      pos.push_back(x);
-    }
-    n_layout = pos.size();
+    pos.push_back(x);
   }
-  if (region) {
-    std::erase_if(pos, [&](const Vec<D>& x) { return !((*region)(x) > 0.0); });
-    if (pos.empty())
-      case_error(cfg, "particles.region",
-                 fmt::format("\"{}\" holds at none of the {} positions of the layout",
-                             region->text(), n_layout));
-  }
-  if (pos.empty()) case_error(cfg, "particles.spacing", "the scene has no particles");
+  return pos;
+}
 
-  // Each particle's fluid: the highest-numbered one that holds it, else [fluid].
+// Each particle's fluid: the highest-numbered one that holds it, else [fluid]; every fluid but
+// [fluid] must get one.
+template <int D>
+std::vector<std::int32_t> particle_phases(const io::Config& cfg,
+                                          const std::vector<Fluid<D>>& fluids,
+                                          const std::vector<Vec<D>>& pos) {
   std::vector<std::int32_t> phase(pos.size(), 0);
   std::vector<std::size_t> per_phase(fluids.size(), 0);
   for (std::size_t i = 0; i < pos.size(); ++i) {
@@ -355,24 +420,54 @@ Scene<D> build_scene(const io::Config& cfg) {
                       pos.size(),
                       f + 1 < fluids.size() ? " (or a higher-numbered fluid takes them)" : ""));
     }
+  return phase;
+}
+
+// The initial particles: the layout within particles.region, each of its fluid, with the masses
+// of equal volumes and the velocity of [initial].
+template <int D>
+Particles<D> build_particles(const io::Config& cfg, const Box<D>& domain, const Layout<D>& lay,
+                             const std::vector<Fluid<D>>& fluids, const ExpressionContext& space) {
+  std::optional<ScalarExpression> region;
+  if (const std::string& r = cfg.get_string("particles.region"); !r.empty())
+    region.emplace(r, space, "particles.region");
+  std::vector<Vec<D>> pos = layout_positions<D>(cfg, domain, lay);
+  const std::size_t n_layout = pos.size();  // positions of the layout before particles.region
+  if (region) {
+    std::erase_if(pos, [&](const Vec<D>& x) { return !((*region)(x) > 0.0); });
+    if (pos.empty())
+      case_error(cfg, "particles.region",
+                 fmt::format("\"{}\" holds at none of the {} positions of the layout",
+                             region->text(), n_layout));
+  }
+  if (pos.empty()) case_error(cfg, "particles.spacing", "the scene has no particles");
+  const std::vector<std::int32_t> phase = particle_phases<D>(cfg, fluids, pos);
 
   // Equal volumes; the total mass is that of the domain filled, as if the hole (or what the region
   // leaves out) were filled too.
   auto mass = [&](double rho) {
-    return layout == "random" ? rho * volume / static_cast<double>(n_layout)
-                              : rho * std::pow(dx, D);
+    return lay.kind == "random" ? rho * lay.volume / static_cast<double>(n_layout)
+                                : rho * std::pow(lay.dx, D);
   };
   std::optional<VectorExpression<D>> u0;
   if (cfg.has("initial.velocity"))
     u0.emplace(cfg.get_strings("initial.velocity"), space, "initial.velocity");
+  Particles<D> ps;
   for (std::size_t i = 0; i < pos.size(); ++i) {
     const double rho = fluids[static_cast<std::size_t>(phase[i])].rho0;
     const Vec<D> u =
         u0 ? finite_value<D>(cfg, *u0, "initial.velocity", pos[i], 0.0) : Vec<D>::Zero();
-    sc.particles.push_back(pos[i], u, mass(rho), rho, phase[i], static_cast<std::int64_t>(i));
+    ps.push_back(pos[i], u, mass(rho), rho, phase[i], static_cast<std::int64_t>(i));
   }
+  return ps;
+}
 
-  // Physics and scheme.
+// [physics]: the body force, constant or a field (its largest value on the initial particles at
+// t = 0 standing for |g|), and the velocity scale (given, else the walls' and inlets' speed, else
+// from g).
+template <int D>
+void build_physics(const io::Config& cfg, const ExpressionContext& spacetime,
+                   const Particles<D>& particles, double wall_speed, SolverParams<D>& p) {
   p.gravity = vector_key<D>(cfg, "physics.body_force", false);
   if (!std::isfinite(p.gravity.squaredNorm()))
     case_error(cfg, "physics.body_force", "is too large (its magnitude overflows)");
@@ -383,10 +478,8 @@ Scene<D> build_scene(const io::Config& cfg) {
                  "give physics.body_force or physics.body_force_field, not both (body_force must "
                  "be zero with a field)");
     const VectorExpression<D> field(cfg.get_strings(key), spacetime, key);
-    // |g| of the time-step limit and of the default velocity scale: the largest force on the
-    // initial particles at t = 0.
     Vec<D> g = Vec<D>::Zero();
-    for (const auto& x : sc.particles.r) {
+    for (const auto& x : particles.r) {
       const Vec<D> v = finite_value<D>(cfg, field, key, x, 0.0);
       if (v.squaredNorm() > g.squaredNorm()) g = v;
     }
@@ -400,35 +493,47 @@ Scene<D> build_scene(const io::Config& cfg) {
     u_scale = wall_speed;
     const double g = p.gravity.norm();
     if (u_scale <= 0 && g > 0) {
-      const double l = ext.minCoeff();
+      const double l = p.domain.extent().minCoeff();
       u_scale = std::sqrt(g * l);
       if (p.nu > 0) u_scale = std::min(u_scale, g * l * l / (8.0 * p.nu));
     }
   }
   p.velocity_scale = u_scale;
+}
+
+// [scheme]: the pressure scheme and its parameters (wcsph's sound speed by default 10 x the
+// velocity scale; the auxiliary mesh by default of the particle spacing dx).
+template <int D>
+void build_scheme(const io::Config& cfg, double dx, SolverParams<D>& p) {
   // The schema admits only the table's names (sim/scheme.hpp).
   p.scheme = *parse_scheme(cfg.get_string("scheme.name"));
   p.eos = *parse_eos(cfg.get_string("scheme.eos"));
   p.sound_speed = cfg.get_float("scheme.sound_speed");
   if (p.scheme == Scheme::Wcsph && p.sound_speed <= 0) {
-    if (u_scale <= 0)
+    if (p.velocity_scale <= 0)
       case_error(cfg, "scheme.sound_speed",
                  "wcsph needs a sound speed: no velocity scale to derive it from (set it, or "
                  "physics.velocity_scale)");
-    p.sound_speed = 10.0 * u_scale;
+    p.sound_speed = 10.0 * p.velocity_scale;
   }
   if (!std::isfinite(p.sound_speed * p.sound_speed))
     case_error(cfg, "scheme.sound_speed",
                fmt::format("{} is too large (c^2 overflows)", p.sound_speed));
   p.tait_gamma = cfg.get_float("scheme.tait_gamma");
   p.eta2_factor = cfg.get_float("scheme.eta2_factor");
-  p.number_density = number_density;
+  p.number_density = cfg.get_string("scheme.density") == "number-density";
   p.aux_spacing = cfg.get_float("scheme.aux_spacing");
   if (p.aux_spacing <= 0) p.aux_spacing = dx;
   p.projection_passes = static_cast<int>(cfg.get_int("scheme.projection_passes"));
   p.refactor_density_matrix = cfg.get_string("scheme.density_matrix") == "refactor";
   p.poisson_tolerance = cfg.get_float("scheme.poisson_tolerance");
+}
 
+// [time] and [stability]: the step and its limits, the end of the run; a run without a fixed
+// step needs a limit that applies.
+template <int D>
+void build_time(const io::Config& cfg, Scene<D>& sc) {
+  auto& p = sc.params;
   p.dt = cfg.get_float("time.dt");
   p.cfl_coefficient = cfg.get_float("time.cfl");
   p.viscous_coefficient = cfg.get_float("time.viscous");
@@ -442,10 +547,31 @@ Scene<D> build_scene(const io::Config& cfg) {
   if (p.dt > 0 && p.dt > sc.end_time)
     case_error(cfg, "time.dt",
                fmt::format("{} is longer than the run (time.end = {})", p.dt, sc.end_time));
-  if (p.dt <= 0 && p.nu <= 0 && p.gravity.norm() <= 0 && u_scale <= 0 && p.scheme != Scheme::Wcsph)
+  if (p.dt <= 0 && p.nu <= 0 && p.gravity.norm() <= 0 && p.velocity_scale <= 0 &&
+      p.scheme != Scheme::Wcsph)
     case_error(cfg, "time.dt",
                "no stability limit applies (inviscid, no body force, no velocity scale): give a "
                "time step");
+}
+
+}  // namespace
+
+// The sections in the order of their checks (a case's first problem is the one reported).
+template <int D>
+Scene<D> build_scene(const io::Config& cfg) {
+  Scene<D> sc;
+  sc.name = scene_name(cfg);
+  auto& p = sc.params;
+  p.domain = build_domain<D>(cfg);
+  const Contexts ctx = build_contexts<D>(cfg);
+  const double wall_speed = build_boundaries<D>(cfg, ctx.spacetime, p);
+  const Layout<D> layout = build_layout<D>(cfg, p);
+  sc.spacing = layout.dx;
+  const std::vector<Fluid<D>> fluids = build_fluids<D>(cfg, ctx.space, p);
+  sc.particles = build_particles<D>(cfg, p.domain, layout, fluids, ctx.space);
+  build_physics<D>(cfg, ctx.spacetime, sc.particles, wall_speed, p);
+  build_scheme<D>(cfg, layout.dx, p);
+  build_time<D>(cfg, sc);
   return sc;
 }
 
