@@ -21,8 +21,8 @@ std::filesystem::path reference_dir() {
 
 namespace {
 
-using render::ChartSpec;
-using render::Series;
+using io::ChartSpec;
+using io::Series;
 
 ChartSpec chart(std::string title, std::string x_label, std::string y_label,
                 std::vector<Series> series) {

@@ -2,7 +2,7 @@
 // hooks; an analysis only reads the solver's state.
 #pragma once
 
-#include "render/render.hpp"
+#include "io/chart_spec.hpp"
 #include "scene.hpp"
 
 #include <filesystem>
@@ -15,7 +15,7 @@
 namespace sph::cases {
 
 struct AnalysisResult {
-  std::vector<std::pair<std::filesystem::path, render::ChartSpec>> charts;  // to draw
+  std::vector<std::pair<std::filesystem::path, io::ChartSpec>> charts;  // to draw
   std::vector<std::string> summary;       // lines printed at the end of the run
   std::map<std::string, double> figures;  // figures of merit (also written to summary.csv)
 };

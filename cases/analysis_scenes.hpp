@@ -6,9 +6,9 @@
 
 namespace sph::cases {
 
-inline render::ChartSpec make_chart(std::string title, std::string x_label, std::string y_label,
-                                    std::vector<render::Series> series) {
-  render::ChartSpec c;
+inline io::ChartSpec make_chart(std::string title, std::string x_label, std::string y_label,
+                                    std::vector<io::Series> series) {
+  io::ChartSpec c;
   c.title = std::move(title);
   c.x_label = std::move(x_label);
   c.y_label = std::move(y_label);

@@ -17,8 +17,8 @@
 namespace sph::cases {
 namespace {
 
-using render::ChartSpec;
-using render::Series;
+using io::ChartSpec;
+using io::Series;
 
 class ChannelInflow final : public Analysis<2> {
  public:

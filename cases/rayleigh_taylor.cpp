@@ -30,8 +30,8 @@
 namespace sph::cases {
 namespace {
 
-using render::ChartSpec;
-using render::Series;
+using io::ChartSpec;
+using io::Series;
 
 class RayleighTaylor final : public Analysis<2> {
  public:

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "io/chart_spec.hpp"
 #include "sim/particles.hpp"
 
 namespace sph::render {
@@ -88,24 +89,9 @@ class FrameRenderer {
   Impl* impl_;
 };
 
-struct Series {
-  std::string label;
-  std::vector<double> x, y;
-  enum class Style { Line, Points, LinePoints } style = Style::Line;
-  int color_index = -1;  // addition: index into the chart palette (-1: the series' position),
-                         // e.g. to give a reference curve and its SPH points the same colour
-};
-
-struct ChartSpec {
-  std::string title, x_label, y_label;
-  std::vector<Series> series;
-  int width = 900, height = 700;
-  bool log_y = false;
-  std::optional<std::pair<double, double>> x_range, y_range;
-  // Additions.
-  std::string legend_position = "top-right";  // top-left | top-right | bottom-left | bottom-right
-  bool log_x = false;
-};
+// The chart description lives in io/ (VTK-free, filled by the analyses of cases/).
+using Series = io::Series;
+using ChartSpec = io::ChartSpec;
 
 // One XY chart (vtkChartXY in an off-screen vtkContextView) to PNG, atomically.
 void write_chart(const ChartSpec& spec, const std::filesystem::path& png,
