@@ -1,6 +1,7 @@
 #include "schema.hpp"
 
 #include "sim/scheme.hpp"
+#include "sim/solver.hpp"
 
 #include <string>
 
@@ -98,8 +99,19 @@ KeySpec in_optional_table(KeySpec k) {
   return k;
 }
 
-io::Schema make_schema() {
-  io::Schema s;
+// The solver's own defaults: the one source of the numerical defaults below (the dimension does
+// not change them). Built on first use, so that the schema may be made during static
+// initialisation.
+const SolverParams<2>& solver_defaults() {
+  static const SolverParams<2> p{};
+  return p;
+}
+const Side<2>& side_defaults() {
+  static const Side<2> side{};
+  return side;
+}
+
+void add_case(io::Schema& s) {
   s.add(text("case.name", std::nullopt, "Scene name; the default output folder is output/<name>/."))
       .add(integer("case.dimension", 2, "Number of space dimensions.", 1, 3))
       .add(text("case.description", "", "Free text describing the scene."))
@@ -113,23 +125,21 @@ io::Schema make_schema() {
                "Poiseuille).",
                {"none", "couette", "poiseuille", "damping-1d", "cavity", "rayleigh-taylor",
                 "channel-inflow"}));
+  s.add(num("constants.*", std::nullopt, "",
+            "A named number for the expressions of the case, e.g. A = 0.05 (a name: a "
+            "letter or '_', then letters, digits or '_'; not x, y, z, t, pi, e or a "
+            "function name)."));
+}
 
-  {
-    KeySpec c = num("constants.*", std::nullopt, "",
-                    "A named number for the expressions of the case, e.g. A = 0.05 (a name: a "
-                    "letter or '_', then letters, digits or '_'; not x, y, z, t, pi, e or a "
-                    "function name).");
-    s.add(c);
-  }
-
+void add_domain_and_boundaries(io::Schema& s) {
+  const Side<2>& default_side = side_defaults();
   s.add(array("domain.lo", std::nullopt, "m",
               "Lower corner of the rectangular domain (one value per dimension)."))
       .add(array("domain.hi", std::nullopt, "m",
                  "Upper corner of the rectangular domain (one value per dimension)."));
-
   for (const char* side : kSideNames) {
     const std::string base = std::string("boundary.") + side;
-    s.add(text(base + ".kind", "no-slip",
+    s.add(text(base + ".kind", to_string(default_side.kind),
                "Boundary kind of this side: no-slip wall, free-slip wall, periodic (the opposite "
                "side must be periodic too), inlet (particles enter through a zone outside the "
                "side with the velocity of .profile; needs an outlet somewhere) or outlet "
@@ -142,16 +152,19 @@ io::Schema make_schema() {
         .add(expressions(base + ".profile", "m/s",
                          "Inlet only, and required there: the inflow velocity, one expression in "
                          "x, y, z and t per component (D of them)."))
-        .add(num(base + ".zone_width", 0.0, "m",
+        .add(num(base + ".zone_width", default_side.zone_width, "m",
                  "Inlet and outlet: thickness of the zone outside the side where particles enter "
                  "or leave; 0: 2h (the kernel support).",
                  0.0))
-        .add(integer(base + ".phase", 0,
+        .add(integer(base + ".phase", default_side.phase,
                      "Inlet only: the fluid of the particles that enter (0: [fluid], 1: "
                      "[fluid2], ...; it must exist).",
                      0, 3));
   }
+}
 
+void add_particles(io::Schema& s) {
+  const SolverParams<2>& defaults = solver_defaults();
   s.add(num("particles.spacing", 0.0, "m",
             "Initial particle spacing dx; 0 derives it from particles.count.", 0.0))
       .add(integer("particles.count", 0,
@@ -166,7 +179,8 @@ io::Schema make_schema() {
       .add(num("particles.jitter", 0.2, "",
                "Largest random displacement of the jittered layout, as a fraction of dx.", 0.0,
                false, 0.5))
-      .add(integer("particles.seed", 1, "Seed of the pseudo-random generator (random layouts).", 0))
+      .add(integer("particles.seed", static_cast<std::int64_t>(defaults.seed),
+                   "Seed of the pseudo-random generator (random layouts).", 0))
       .add(num("particles.h_factor", 1.3, "",
                "Smoothing length h as a multiple of the spacing (the paper's 10-20 neighbours in "
                "2-D need about 1.2-1.5; the cavity scenes use 1.6, about 32 neighbours, measured "
@@ -178,8 +192,12 @@ io::Schema make_schema() {
                 "(and its random numbers) is that of the whole domain; the masses too "
                 "(rho dx^D, random: rho volume / count).",
                 {}));
+}
 
-  s.add(num("fluid.density", 1.0, "kg/m^3", "Reference density rho0 (phase 0).", 0.0, true))
+void add_fluids(io::Schema& s) {
+  const SolverParams<2>& defaults = solver_defaults();
+  s.add(num("fluid.density", defaults.rho0, "kg/m^3", "Reference density rho0 (phase 0).", 0.0,
+            true))
       .add(num("fluid.viscosity", std::nullopt, "m^2/s",
                "Kinematic viscosity nu (phase 0; 0: inviscid).", 0.0));
   // More fluids: phases 1..3. A particle of the initial layout belongs to the highest-numbered
@@ -208,11 +226,13 @@ io::Schema make_schema() {
           return k;
         }()));
   }
-
   s.add(expressions("initial.velocity", "m/s",
                     "Initial velocity, one expression in x, y, z per component (D of them); not "
                     "set: at rest."));
+}
 
+void add_physics(io::Schema& s) {
+  const SolverParams<2>& defaults = solver_defaults();
   s.add(array("physics.body_force", std::vector<double>{0.0, 0.0, 0.0}, "m/s^2",
               "Body force per unit mass g (gravity or a driving pressure gradient), constant."))
       .add(expressions("physics.body_force_field", "m/s^2",
@@ -220,62 +240,74 @@ io::Schema make_schema() {
                        "component (D of them), instead of physics.body_force (which must then be "
                        "zero). Its largest magnitude over the initial particles at t = 0 stands "
                        "for |g| in the time-step limit and the default velocity scale."))
-      .add(num("physics.velocity_scale", 0.0, "m/s",
+      .add(num("physics.velocity_scale", defaults.velocity_scale, "m/s",
                "Expected maximum speed (lid speed, centre-line velocity); used by the CFL limit "
                "before the flow has developed, by the default sound speed and by the blow-up "
                "check. 0: derived from the walls' speeds.",
                0.0));
+}
 
-  s.add(text("scheme.name", "wcsph",
+void add_scheme(io::Schema& s) {
+  const SolverParams<2>& defaults = solver_defaults();
+  s.add(text("scheme.name", to_string(defaults.scheme),
              "Time-stepping scheme: wcsph (weakly compressible, equation of state), projection "
              "(divergence projection, eq. 3.4), projection-density (density correction of "
              "positions, eq. 3.12, then the projection; the paper's proposal).",
              scheme_names()))
-      .add(text("scheme.eos", "tait",
+      .add(text("scheme.eos", to_string(defaults.eos),
                 "Equation of state of wcsph: isothermal p = c^2 rho (the paper's 1-D test) or "
                 "Tait p = rho0 c^2 / gamma ((rho/rho0)^gamma - 1).",
                 eos_names()))
-      .add(num("scheme.sound_speed", 0.0, "m/s",
+      .add(num("scheme.sound_speed", defaults.sound_speed, "m/s",
                "Sound speed c of wcsph; 0: 10 x physics.velocity_scale.", 0.0))
-      .add(num("scheme.tait_gamma", 7.0, "", "Exponent gamma of the Tait equation.", 1.0))
-      .add(num("scheme.eta2_factor", 0.01, "",
+      .add(num("scheme.tait_gamma", defaults.tait_gamma, "", "Exponent gamma of the Tait equation.",
+               1.0))
+      .add(num("scheme.eta2_factor", defaults.eta2_factor, "",
                "eta^2 = eta2_factor h^2 in Morris' viscosity (eq. 2.10).", 0.0, true, 1.0))
-      .add(text("scheme.density", "summation",
+      .add(text("scheme.density", defaults.number_density ? "number-density" : "summation",
                 "Density formula: summation rho_a = sum_b m_b W_ab (eq. 2.7) or number-density "
                 "rho_a = m_a sum_b W_ab (sharp density jumps between fluids).",
                 {"summation", "number-density"}))
       .add(
-          num("scheme.aux_spacing", 0.0, "m",
+          num("scheme.aux_spacing", defaults.aux_spacing, "m",
               "Spacing of the auxiliary mesh of the pressure corrections; 0: the particle spacing.",
               0.0))
-      .add(integer("scheme.projection_passes", 1,
+      .add(integer("scheme.projection_passes", defaults.projection_passes,
                    "Passes of the divergence projection per step: each pass solves eq. (3.4) for "
                    "what the previous one left (the SPH divergence and the mesh Laplacian agree "
                    "only to O((k h)^2)).",
                    1, 10))
-      .add(num("scheme.poisson_tolerance", 1e-4, "",
+      .add(num("scheme.poisson_tolerance", defaults.poisson_tolerance, "",
                "Relative residual at which the conjugate-gradient solves stop (the "
                "variable-coefficient matrices: eq. (3.12), and eq. (3.4) with several fluids).",
                0.0, true, 0.1))
-      .add(text("scheme.density_matrix", "pcg",
+      .add(text("scheme.density_matrix", defaults.refactor_density_matrix ? "refactor" : "pcg",
                 "How the variable-coefficient matrix of eq. (3.12) is solved: pcg (conjugate "
                 "gradients preconditioned by the constant-coefficient factor) or refactor "
                 "(numeric refactorisation each step, symbolic analysis reused).",
                 {"pcg", "refactor"}));
+}
 
+void add_time(io::Schema& s) {
+  const SolverParams<2>& defaults = solver_defaults();
   s.add(num("time.end", std::nullopt, "s", "Simulated end time.", 0.0, true))
-      .add(num("time.dt", 0.0, "s",
+      .add(num("time.dt", defaults.dt, "s",
                "Fixed time step; 0 chooses it every step from the stability limits.", 0.0))
-      .add(num("time.cfl", 0.25, "", "dt <= cfl h / |U|max.", 0.0, true, 10.0))
-      .add(num("time.viscous", 0.125, "", "dt <= viscous h^2 / nu.", 0.0, true, 10.0))
-      .add(num("time.body_force", 0.25, "", "dt <= body_force (h / |g|)^(1/2).", 0.0, true, 10.0))
-      .add(num("time.sound", 0.25, "", "dt <= sound h / c (wcsph).", 0.0, true, 10.0))
+      .add(num("time.cfl", defaults.cfl_coefficient, "", "dt <= cfl h / |U|max.", 0.0, true, 10.0))
+      .add(num("time.viscous", defaults.viscous_coefficient, "", "dt <= viscous h^2 / nu.", 0.0,
+               true, 10.0))
+      .add(num("time.body_force", defaults.force_coefficient, "",
+               "dt <= body_force (h / |g|)^(1/2).", 0.0, true, 10.0))
+      .add(num("time.sound", defaults.sound_coefficient, "", "dt <= sound h / c (wcsph).", 0.0,
+               true, 10.0))
       .add(integer("time.max_steps", 0, "Stop after this many steps; 0: no limit.", 0))
       .add(num("time.steady_tolerance", 0.0, "1/s",
                "Stop at steady state once |dKE/dt| / KE stays below this over an output "
                "interval; 0: run to time.end.",
                0.0));
+}
 
+void add_output_and_render(io::Schema& s) {
   s.add(text("output.dir", "", "Output folder; empty: output/<case.name>/ (sph run --out wins)."))
       .add(num("output.interval", 0.0, "s",
                "Simulated time between outputs (.vtu); 0: only the first and last states (plus "
@@ -288,7 +320,6 @@ io::Schema make_schema() {
                    "Steps between HDF5 checkpoints (checkpoint.h5, for sph run --restart); 0: "
                    "only at the end of the run.",
                    0));
-
   s.add(num("render.interval", 0.0, "s",
             "Simulated time between PNG frames in frames/; 0: by render.every only.", 0.0))
       .add(integer("render.every", 0, "Steps between frames; 0: by render.interval only.", 0))
@@ -302,24 +333,41 @@ io::Schema make_schema() {
       .add(integer("render.width", 1024, "Frame width in pixels.", 64, 8192))
       .add(integer("render.height", 1024, "Frame height in pixels.", 64, 8192))
       .add(text("render.backend", "osmesa", "Off-screen OpenGL context.", {"osmesa", "egl"}));
+}
 
-  s.add(num("stability.max_speed", 0.0, "m/s",
+void add_stability_and_analysis(io::Schema& s) {
+  const SolverParams<2>& defaults = solver_defaults();
+  s.add(num("stability.max_speed", defaults.max_speed, "m/s",
             "A particle faster than this is a blow-up; 0: 10 x the velocity scale (wcsph: 10 x the "
             "larger of the velocity scale and c).",
             0.0))
+      // The case files' default check; SolverParams' own default (0.0) is no check.
       .add(num("stability.max_density_rms", 0.5, "",
                "Incompressible schemes: a density rms at the auxiliary-mesh cell centres (relative "
                "to rho0) above this is a collapse of the particle distribution and stops the run "
                "(the projection without the density correction drifts there, the paper's Fig. 4); "
                "0: no check.",
                0.0));
-
   s.add(integer("analysis.track_id", -1,
                 "damping-1d: id of the particle whose velocity is recorded; -1: the first "
                 "particle after the widest gap between neighbours (the emptied cell).",
                 -1))
       .add(
           flag("analysis.charts", true, "Write the analysis' charts (PNG) at the end of the run."));
+}
+
+// The sections in the order of the documentation.
+io::Schema make_schema() {
+  io::Schema s;
+  add_case(s);
+  add_domain_and_boundaries(s);
+  add_particles(s);
+  add_fluids(s);
+  add_physics(s);
+  add_scheme(s);
+  add_time(s);
+  add_output_and_render(s);
+  add_stability_and_analysis(s);
   return s;
 }
 
