@@ -307,9 +307,6 @@ class CavityAnalysis final : public Analysis<2> {
         "cavity Re = {:g}: written centerline_u.csv, centerline_v.csv ({} outputs averaged)", re_,
         n_avg_));
 
-    // Ghia's profiles at the 17 reference points.
-    const int col_re =
-        std::abs(re_ - 100) < 1e-6 * 100 ? 100 : (std::abs(re_ - 1000) < 1e-6 * 1000 ? 1000 : 0);
     Series us{"SPH", {}, {}, Series::Style::Line}, vs{"SPH", {}, {}, Series::Style::Line};
     for (std::size_t i = 0; i < pts.size(); ++i) {
       us.x.push_back(u_avg_[i] / n_avg_ / lid_);
@@ -321,54 +318,74 @@ class CavityAnalysis final : public Analysis<2> {
         chart(fmt::format("Cavity Re = {:g}: u on x = 0.5", re_), "u / U", "y", {us});
     ChartSpec cv_chart =
         chart(fmt::format("Cavity Re = {:g}: v on y = 0.5", re_), "x", "v / U", {vs});
-    if (col_re != 0) {
-      const auto ref_dir = reference_dir();
-      const auto gu = io::read_csv(ref_dir / "ghia1982_u_vertical_centreline.csv");
-      const auto gv = io::read_csv(ref_dir / "ghia1982_v_horizontal_centreline.csv");
-      const std::string col = fmt::format("Re{}", col_re);
-      std::vector<std::vector<double>> cmp;
-      Series gus{"Ghia et al. 1982", {}, {}, Series::Style::Points};
-      Series gvs{"Ghia et al. 1982", {}, {}, Series::Style::Points};
-      std::vector<Vec<2>> pu, pv;
-      for (const auto& r : gu.rows) pu.push_back(point(0.5, r[0]));
-      for (const auto& r : gv.rows) pv.push_back(point(r[0], 0.5));
-      const auto su = s.interpolate_velocity(pu);
-      const auto sv = s.interpolate_velocity(pv);
-      double su2 = 0, sumax = 0, sv2 = 0, svmax = 0;
-      const int cu_i = gu.column(col), cv_i = gv.column(col);
-      for (std::size_t i = 0; i < gu.rows.size(); ++i) {
-        const double ref = gu.rows[i][cu_i], sph = at_wall_or(pu[i], su[i][0], 0);
-        const double e = (sph - ref) / lid_;
-        su2 += e * e;
-        sumax = std::max(sumax, std::abs(e));
-        cmp.push_back({0, gu.rows[i][0], ref, sph});
-        gus.x.push_back(ref / lid_);
-        gus.y.push_back(gu.rows[i][0]);
-      }
-      for (std::size_t i = 0; i < gv.rows.size(); ++i) {
-        const double ref = gv.rows[i][cv_i], sph = at_wall_or(pv[i], sv[i][1], 1);
-        const double e = (sph - ref) / lid_;
-        sv2 += e * e;
-        svmax = std::max(svmax, std::abs(e));
-        cmp.push_back({1, gv.rows[i][0], ref, sph});
-        gvs.x.push_back(gv.rows[i][0]);
-        gvs.y.push_back(ref / lid_);
-      }
-      const double urms = std::sqrt(su2 / gu.rows.size()), vrms = std::sqrt(sv2 / gv.rows.size());
-      io::write_csv(out / "ghia_comparison.csv", {"component", "coordinate", "ghia", "sph"}, cmp);
-      io::write_csv(out / "ghia_errors.csv", {"re", "u_rms", "u_max", "v_rms", "v_max"},
-                    {{re_, urms, sumax, vrms, svmax}});
-      res.figures["u_rms_error"] = urms;
-      res.figures["u_max_error"] = sumax;
-      res.figures["v_rms_error"] = vrms;
-      res.figures["v_max_error"] = svmax;
-      res.summary.push_back(
-          fmt::format("  against Ghia et al. (17 points, units of the lid speed): u RMS {:.4f} max "
-                      "{:.4f};  v RMS {:.4f} max {:.4f}  (ghia_errors.csv)",
-                      urms, sumax, vrms, svmax));
-      cu_chart.series.push_back(std::move(gus));
-      cv_chart.series.push_back(std::move(gvs));
+    // Ghia's profiles at the 17 reference points, for the Reynolds numbers of their table.
+    const int col_re =
+        std::abs(re_ - 100) < 1e-6 * 100 ? 100 : (std::abs(re_ - 1000) < 1e-6 * 1000 ? 1000 : 0);
+    if (col_re != 0) compare_with_ghia(s, col_re, out, res, cu_chart, cv_chart);
+    density_rms_result(out, res);
+    res.charts.emplace_back(out / "centerline_u.png", std::move(cu_chart));
+    res.charts.emplace_back(out / "centerline_v.png", std::move(cv_chart));
+    return res;
+  }
+
+ private:
+  static Vec<2> point(double x, double y) { return Vec<2>(x, y); }
+  // The velocity at Ghia's points against their table (column Re = re): ghia_comparison.csv,
+  // ghia_errors.csv, the RMS and largest errors in units of the lid speed, and Ghia's points on
+  // the two centre-line charts.
+  void compare_with_ghia(Solver<2>& s, int re, const std::filesystem::path& out,
+                         AnalysisResult& res, ChartSpec& cu_chart, ChartSpec& cv_chart) const {
+    const auto ref_dir = reference_dir();
+    const auto gu = io::read_csv(ref_dir / "ghia1982_u_vertical_centreline.csv");
+    const auto gv = io::read_csv(ref_dir / "ghia1982_v_horizontal_centreline.csv");
+    const std::string col = fmt::format("Re{}", re);
+    std::vector<std::vector<double>> cmp;
+    Series gus{"Ghia et al. 1982", {}, {}, Series::Style::Points};
+    Series gvs{"Ghia et al. 1982", {}, {}, Series::Style::Points};
+    std::vector<Vec<2>> pu, pv;
+    for (const auto& r : gu.rows) pu.push_back(point(0.5, r[0]));
+    for (const auto& r : gv.rows) pv.push_back(point(r[0], 0.5));
+    const auto su = s.interpolate_velocity(pu);
+    const auto sv = s.interpolate_velocity(pv);
+    double su2 = 0, sumax = 0, sv2 = 0, svmax = 0;
+    const int cu_i = gu.column(col), cv_i = gv.column(col);
+    for (std::size_t i = 0; i < gu.rows.size(); ++i) {
+      const double ref = gu.rows[i][cu_i], sph = at_wall_or(pu[i], su[i][0], 0);
+      const double e = (sph - ref) / lid_;
+      su2 += e * e;
+      sumax = std::max(sumax, std::abs(e));
+      cmp.push_back({0, gu.rows[i][0], ref, sph});
+      gus.x.push_back(ref / lid_);
+      gus.y.push_back(gu.rows[i][0]);
     }
+    for (std::size_t i = 0; i < gv.rows.size(); ++i) {
+      const double ref = gv.rows[i][cv_i], sph = at_wall_or(pv[i], sv[i][1], 1);
+      const double e = (sph - ref) / lid_;
+      sv2 += e * e;
+      svmax = std::max(svmax, std::abs(e));
+      cmp.push_back({1, gv.rows[i][0], ref, sph});
+      gvs.x.push_back(gv.rows[i][0]);
+      gvs.y.push_back(ref / lid_);
+    }
+    const double urms = std::sqrt(su2 / gu.rows.size()), vrms = std::sqrt(sv2 / gv.rows.size());
+    io::write_csv(out / "ghia_comparison.csv", {"component", "coordinate", "ghia", "sph"}, cmp);
+    io::write_csv(out / "ghia_errors.csv", {"re", "u_rms", "u_max", "v_rms", "v_max"},
+                  {{re_, urms, sumax, vrms, svmax}});
+    res.figures["u_rms_error"] = urms;
+    res.figures["u_max_error"] = sumax;
+    res.figures["v_rms_error"] = vrms;
+    res.figures["v_max_error"] = svmax;
+    res.summary.push_back(
+        fmt::format("  against Ghia et al. (17 points, units of the lid speed): u RMS {:.4f} max "
+                    "{:.4f};  v RMS {:.4f} max {:.4f}  (ghia_errors.csv)",
+                    urms, sumax, vrms, svmax));
+    cu_chart.series.push_back(std::move(gus));
+    cv_chart.series.push_back(std::move(gvs));
+  }
+
+  // The mesh density rms against convective time (Fig. 4): density_rms.csv, its chart and its
+  // final and largest values.
+  void density_rms_result(const std::filesystem::path& out, AnalysisResult& res) const {
     io::write_csv(out / "density_rms.csv",
                   {"convective_time", "mesh_density_rms", "particle_density_rms"}, rms_);
     Series rs{"density rms at the mesh cell centres / rho0", {}, {}, Series::Style::Line};
@@ -386,13 +403,7 @@ class CavityAnalysis final : public Analysis<2> {
       for (const auto& r : rms_) mx = std::max(mx, r[1]);
       res.figures["mesh_density_rms_max"] = mx;
     }
-    res.charts.emplace_back(out / "centerline_u.png", std::move(cu_chart));
-    res.charts.emplace_back(out / "centerline_v.png", std::move(cv_chart));
-    return res;
   }
-
- private:
-  static Vec<2> point(double x, double y) { return Vec<2>(x, y); }
   // At the walls themselves the exact boundary value is known; the interpolant gives it too
   // (mirror identity) but Ghia's wall points are taken as the wall velocity for clarity.
   double at_wall_or(const Vec<2>& x, double value, int comp) const {

@@ -68,14 +68,22 @@ class ChannelInflow final : public Analysis<2> {
   AnalysisResult finish(Solver<2>& s, const std::filesystem::path& out) override {
     AnalysisResult res;
     on_output(s);
-    // Rates over the last quarter of the run.
+    const double q = inflow_flux(s.time());
+    mass_balance_result(q, out, res);
+    profile_result(q, out, res);
+    return res;
+  }
+
+ private:
+  // The mass rates in and out over the last quarter of the run against rho0 Q: mass_flux.csv, its
+  // chart, figures and a summary line.
+  void mass_balance_result(double q, const std::filesystem::path& out, AnalysisResult& res) const {
     const double t_end = rows_.back()[0];
     std::size_t first = 0;
     while (first + 1 < rows_.size() && rows_[first][0] < 0.75 * t_end) ++first;
     const auto& a = rows_[first];
     const auto& b = rows_.back();
     const double span = b[0] - a[0];
-    const double q = inflow_flux(s.time());
     const double expected = rho0_ * q;
     double rate_in = NAN, rate_out = NAN;
     if (span > 0) {
@@ -97,8 +105,19 @@ class ChannelInflow final : public Analysis<2> {
     res.charts.emplace_back(out / "mass_flux.png",
                             make_chart("Mass through the inlet and the outlet", "time",
                                        "cumulative mass", {fin, fout}));
+    res.figures["inflow_flux_expected"] = expected;
+    res.figures["mass_rate_in"] = rate_in;
+    res.figures["mass_rate_out"] = rate_out;
+    res.figures["mass_balance_rel_error"] = std::abs(rate_in - rate_out) / expected;
+    res.summary.push_back(fmt::format(
+        "channel-inflow: mass rate in {:.5g}, out {:.5g} (expected rho0 Q = {:.5g}; |in - out| / "
+        "expected = {:.2e}) over t = {:.4g} ... {:.4g}",
+        rate_in, rate_out, expected, res.figures["mass_balance_rel_error"], a[0], b[0]));
+  }
 
-    // The developed profile against Poiseuille's.
+  // The averaged profile at the probe against Poiseuille's of the same flux q:
+  // outflow_profile.csv, its chart, figures and a summary line.
+  void profile_result(double q, const std::filesystem::path& out, AnalysisResult& res) const {
     std::vector<std::vector<double>> prof;
     Series sph{"SPH", {}, {}, Series::Style::Points},
         ref{"Poiseuille, same flux", {}, {}, Series::Style::Line};
@@ -128,24 +147,14 @@ class ChannelInflow final : public Analysis<2> {
     cp.legend_position = "bottom-right";
     res.charts.emplace_back(out / "outflow_profile.png", std::move(cp));
     const double rms = ne ? std::sqrt(e2 / ne) : NAN;
-    res.figures["inflow_flux_expected"] = expected;
-    res.figures["mass_rate_in"] = rate_in;
-    res.figures["mass_rate_out"] = rate_out;
-    res.figures["mass_balance_rel_error"] = std::abs(rate_in - rate_out) / expected;
     res.figures["profile_max_error_over_umax"] = emax / umax;
     res.figures["profile_rms_error_over_umax"] = rms / umax;
-    res.summary.push_back(fmt::format(
-        "channel-inflow: mass rate in {:.5g}, out {:.5g} (expected rho0 Q = {:.5g}; |in - out| / "
-        "expected = {:.2e}) over t = {:.4g} ... {:.4g}",
-        rate_in, rate_out, expected, res.figures["mass_balance_rel_error"], a[0], b[0]));
     res.summary.push_back(fmt::format(
         "  profile at x = {:.4g} ({} outputs averaged) against Poiseuille: max error {:.3f} %, "
         "RMS {:.3f} % of u_max = {:.4g}; written mass_flux.csv, outflow_profile.csv",
         probe_x_, n_avg_, 100 * emax / umax, 100 * rms / umax, umax));
-    return res;
   }
 
- private:
   static constexpr int kPoints = 20;
   Scene<2> sc_;
   double H_ = 1, probe_x_ = 0, rho0_ = 1;

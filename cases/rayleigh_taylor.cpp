@@ -90,6 +90,20 @@ class RayleighTaylor final : public Analysis<2> {
   AnalysisResult finish(Solver<2>& s, const std::filesystem::path& out) override {
     AnalysisResult res;
     if (rows_.empty() || rows_.back().t != s.time()) on_output(s);
+    history_result(out, res);
+    growth_result(res);
+    return res;
+  }
+
+ private:
+  struct Row {
+    double t = 0, amplitude = 0, bubble = 0, spike = 0, mixing = 0;
+    double mass[2] = {0, 0}, volume[2] = {0, 0};  // [0] light, [1] heavy
+  };
+
+  // rt_history.csv and the charts of the amplitude (with linear theory), the bubble and spike and
+  // the mixing fraction against time.
+  void history_result(const std::filesystem::path& out, AnalysisResult& res) const {
     std::vector<std::vector<double>> csv;
     Series amp{"SPH amplitude", {}, {}, Series::Style::Line};
     Series theory{"linear theory", {}, {}, Series::Style::Line};
@@ -129,7 +143,12 @@ class RayleighTaylor final : public Analysis<2> {
     res.charts.emplace_back(out / "rt_mixing.png",
                             make_chart("Rayleigh-Taylor: particles surrounded by the other fluid",
                                        "time", "fraction of particles", {mix}));
+  }
 
+  // The measured growth rate against linear theory, the final interface, the mixing and the
+  // drifts of each fluid's mass and volume: figures and summary lines.
+  void growth_result(AnalysisResult& res) const {
+    const Row& r0 = rows_.front();
     // Growth rate: from rest, linear theory gives a(t) = a0 cosh(sigma t); each output in the
     // linear regime (a past 1.1 a0, so that the start-up is resolved, and k a < 0.6) gives
     // sigma_i = acosh(a_i / a0) / t_i; the median of them is the measured rate.
@@ -168,23 +187,14 @@ class RayleighTaylor final : public Analysis<2> {
         "amplitude {:.4g} -> {:.4g}, bubble y = {:.4g}, spike y = {:.4g}",
         atwood_, k_,
         std::isfinite(rate) ? fmt::format("{:.4g}", rate)
-                            : "not measured (too few "
-                              "points in the linear "
-                              "regime)",
+                            : "not measured (too few points in the linear regime)",
         sigma_, r0.amplitude, rl.amplitude, rl.bubble, rl.spike));
     res.summary.push_back(fmt::format(
         "  mixing fraction {:.4f} at the end (max {:.4f}); mass drift light {:.1e}, heavy {:.1e}; "
         "volume drift light {:.2e}, heavy {:.2e}; written rt_history.csv",
         rl.mixing, mix_max, res.figures["mass_drift_light"], res.figures["mass_drift_heavy"],
         res.figures["volume_drift_light"], res.figures["volume_drift_heavy"]));
-    return res;
   }
-
- private:
-  struct Row {
-    double t = 0, amplitude = 0, bubble = 0, spike = 0, mixing = 0;
-    double mass[2] = {0, 0}, volume[2] = {0, 0};  // [0] light, [1] heavy
-  };
 
   // Particles binned for searches within the kernel support.
   CellList<2> cells(const Particles<2>& ps) const {
