@@ -62,6 +62,39 @@ TEST(Scene, SingleFluidHasNoPhases) {
   }
 }
 
+// A case file that leaves the solver's parameters unset gets SolverParams' own defaults (the schema
+// reads them from there), except stability.max_density_rms: the case files check a collapse at 0.5
+// by default, SolverParams does not check (0).
+TEST(Scene, UnsetKeysGetTheSolversDefaults) {
+  const auto p = scene("").params;
+  const SolverParams<2> d{};
+  const Side<2> side{};
+  for (const auto& axis : p.sides)
+    for (const auto& s : axis) {
+      EXPECT_EQ(s.kind, side.kind);
+      EXPECT_EQ(s.zone_width, side.zone_width);
+      EXPECT_EQ(s.phase, side.phase);
+    }
+  EXPECT_EQ(p.rho0, d.rho0);
+  EXPECT_EQ(p.seed, d.seed);
+  EXPECT_EQ(p.scheme, d.scheme);
+  EXPECT_EQ(p.eos, d.eos);
+  EXPECT_EQ(p.tait_gamma, d.tait_gamma);
+  EXPECT_EQ(p.eta2_factor, d.eta2_factor);
+  EXPECT_EQ(p.number_density, d.number_density);
+  EXPECT_EQ(p.projection_passes, d.projection_passes);
+  EXPECT_EQ(p.refactor_density_matrix, d.refactor_density_matrix);
+  EXPECT_EQ(p.poisson_tolerance, d.poisson_tolerance);
+  EXPECT_EQ(p.dt, d.dt);
+  EXPECT_EQ(p.cfl_coefficient, d.cfl_coefficient);
+  EXPECT_EQ(p.viscous_coefficient, d.viscous_coefficient);
+  EXPECT_EQ(p.force_coefficient, d.force_coefficient);
+  EXPECT_EQ(p.sound_coefficient, d.sound_coefficient);
+  EXPECT_EQ(p.max_speed, d.max_speed);
+  EXPECT_EQ(p.max_density_rms, 0.5);
+  EXPECT_EQ(d.max_density_rms, 0.0);
+}
+
 TEST(Scene, TwoFluidsByRegion) {
   const auto sc = scene(
       "[constants]\nA = 0.05\n"
