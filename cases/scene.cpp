@@ -33,11 +33,10 @@ Vec<D> vector_key(const io::Config& cfg, const std::string& key, bool exact_leng
   return v;
 }
 
+// The schema admits only the names of kSideKinds.
 SideKind side_kind(const std::string& s) {
-  if (s == "no-slip") return SideKind::NoSlip;
-  if (s == "free-slip") return SideKind::FreeSlip;
-  if (s == "periodic") return SideKind::Periodic;
-  if (s == "inlet") return SideKind::Inlet;
+  for (SideKind k : kSideKinds)
+    if (s == to_string(k)) return k;
   return SideKind::Outlet;
 }
 

@@ -16,6 +16,11 @@ std::vector<std::string> scheme_names() {
   for (const auto& n : kSchemeNames) v.emplace_back(n.name);
   return v;
 }
+std::vector<std::string> side_kind_names() {
+  std::vector<std::string> v;
+  for (SideKind k : kSideKinds) v.emplace_back(to_string(k));
+  return v;
+}
 std::vector<std::string> eos_names() {
   std::vector<std::string> v;
   for (const auto& n : kEosNames) v.emplace_back(n.name);
@@ -145,7 +150,7 @@ void add_domain_and_boundaries(io::Schema& s) {
                "side with the velocity of .profile; needs an outlet somewhere) or outlet "
                "(particles leave through a zone outside the side and are removed). Sides beyond "
                "the case dimension are ignored.",
-               {"no-slip", "free-slip", "periodic", "inlet", "outlet"}))
+               side_kind_names()))
         .add(array(base + ".velocity", std::vector<double>{0.0, 0.0, 0.0}, "m/s",
                    "Wall velocity U_w (mirror particles get 2 U_w - U); components beyond the case "
                    "dimension must be zero; walls only (zero on an inlet or outlet)."))
