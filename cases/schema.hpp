@@ -1,5 +1,5 @@
 // The case-file format: every key a case file may hold (the one place it is defined; the format
-// documentation docs/case-format.md is generated from it by `sph docs`).
+// documentation cases/README.md is generated from it by `sph docs`).
 #pragma once
 
 #include "io/config.hpp"
