@@ -7,7 +7,7 @@
 namespace sph::cases {
 
 inline io::ChartSpec make_chart(std::string title, std::string x_label, std::string y_label,
-                                    std::vector<io::Series> series) {
+                                std::vector<io::Series> series) {
   io::ChartSpec c;
   c.title = std::move(title);
   c.x_label = std::move(x_label);
