@@ -3,6 +3,7 @@
 #pragma once
 
 #include "analysis.hpp"
+#include "io/chart_spec.hpp"
 
 namespace sph::cases {
 
