@@ -24,7 +24,8 @@ int main(int argc, char** argv) {
       ->take_all();
   run->add_flag("--quiet,-q", opt.quiet, "Print only warnings, errors and the final summary");
   std::string restart;
-  run->add_option("--restart", restart, "Continue the run saved in this checkpoint (checkpoint.h5)");
+  run->add_option("--restart", restart,
+                  "Continue the run saved in this checkpoint (checkpoint.h5)");
   bool no_render = false;
   run->add_flag("--no-render", no_render, "Write no PNG frames or charts");
 
@@ -142,7 +143,7 @@ int main(int argc, char** argv) {
       if (!sw_factors.empty())
         sw.dt_factors = sph::app::parse_number_list(sw_factors, "--dt-factors");
     } catch (const std::invalid_argument& e) {
-      fmt::print(stderr, "sph: error: sweep {}\n", e.what());
+      sph::app::error(std::string("sweep ") + e.what());
       return sph::app::kBadInput;
     }
     if (!sw_out.empty()) sw.out_dir = sw_out;
@@ -154,7 +155,7 @@ int main(int argc, char** argv) {
       if (!pap_only.empty()) pap.only = sph::app::parse_list(pap_only, "--only");
       if (!pap_skip.empty()) pap.skip = sph::app::parse_list(pap_skip, "--skip");
     } catch (const std::invalid_argument& e) {
-      fmt::print(stderr, "sph: error: paper {}\n", e.what());
+      sph::app::error(std::string("paper ") + e.what());
       return sph::app::kBadInput;
     }
     if (!pap_out.empty()) pap.out = pap_out;

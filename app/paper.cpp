@@ -1,5 +1,6 @@
 #include "paper.hpp"
 
+#include "cli.hpp"
 #include "interrupt.hpp"
 #include "run.hpp"
 #include "sweep.hpp"
@@ -43,11 +44,6 @@ using Clock = std::chrono::steady_clock;
 using render::ChartSpec;
 using render::Series;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-void warn(const std::string& msg) {
-  std::fflush(stdout);
-  fmt::print(stderr, "sph: warning: {}\n", msg);
-}
 
 std::string num(double v, int digits = 4) {
   return std::isfinite(v) ? fmt::format("{:.{}g}", v, digits) : std::string("–");
@@ -462,7 +458,8 @@ std::vector<const RunResult*> cavity_runs(Paper& p, FigureReport& f) {
       ov.push_back(fmt::format("particles.spacing={}", io::format_csv_number(1.0 / n)));
     }
     // The Re = 1000 case takes twice the default step, which its 240 x 240 particles afford;
-    // coarser runs do not (at 120 x 120 the errors against Ghia grow by 40-100 %): the default step.
+    // coarser runs do not (at 120 x 120 the errors against Ghia grow by 40-100 %): the default
+    // step.
     if (re == 1000 && n < 240) ov.push_back("time.cfl=0.25");
     const auto& r = p.run({fmt::format("cavity-re{}-n{}", re, n),
                            fmt::format("cavity-re{}.toml", re), with_common(ov), true},
@@ -569,13 +566,12 @@ FigureReport fig8(Paper& p) {
       const std::string coarse = "particles.spacing=" + io::format_csv_number(2 * dx);
       try {
         auto c2 = io::Config::load(file, cases::case_schema(), {coarse});
-        switch (c2.get_int("case.dimension")) {
-          case 2:
+        with_dimension(static_cast<int>(c2.get_int("case.dimension")), [&](auto d) {
+          if constexpr (decltype(d)::value == 2)
             (void)cases::build_scene<2>(c2);
-            break;
-          default:
+          else
             throw io::CaseError("not 2-D");
-        }
+        });
         ov.push_back(coarse);
         f.notes.push_back("--quick: twice the case's particle spacing");
       } catch (const std::exception&) {
@@ -668,22 +664,20 @@ std::string report(const Paper& p, const std::vector<FigureReport>& figs, double
 int paper(const PaperOptions& o) {
   for (const auto& x : o.only)
     if (std::find(paper_figures().begin(), paper_figures().end(), x) == paper_figures().end()) {
-      fmt::print(stderr, "sph: error: paper --only: unknown figure '{}' (fig2 ... fig8)\n", x);
+      error(fmt::format("paper --only: unknown figure '{}' (fig2 ... fig8)", x));
       return kBadInput;
     }
   for (const auto& x : o.skip)
     if (std::find(paper_figures().begin(), paper_figures().end(), x) == paper_figures().end() &&
         std::find(paper_skip_tags().begin(), paper_skip_tags().end(), x) ==
             paper_skip_tags().end()) {
-      fmt::print(stderr,
-                 "sph: error: paper --skip: unknown figure or tag '{}' (fig2 ... fig8, re1000)\n",
-                 x);
+      error(fmt::format("paper --skip: unknown figure or tag '{}' (fig2 ... fig8, re1000)", x));
       return kBadInput;
     }
   try {
     io::ensure_writable_dir(o.out);
   } catch (const io::IoError& e) {
-    fmt::print(stderr, "sph: error: {}\n", e.what());
+    error(e.what());
     return kBadInput;
   }
   InterruptHandlers interrupt_guard;  // SIGINT / SIGTERM: the run in progress stops, then sph paper

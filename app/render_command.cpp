@@ -11,6 +11,7 @@
 #include <system_error>
 
 #include "cases/schema.hpp"
+#include "cli.hpp"
 #include "io/output.hpp"
 #include "run.hpp"
 
@@ -20,19 +21,8 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// One user-facing problem: printed as a single "sph: error: ..." line, exit status kBadInput.
-class CommandError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-void error(const std::string& msg) {
-  std::fflush(stdout);
-  fmt::print(stderr, "sph: error: {}\n", msg);
 }
 
 // The .vtu files of a run, in output order: from particles.pvd if there is one, else every
@@ -204,24 +194,7 @@ render::FrameOptions frame_options_from_case(const io::Config& cfg, double h) {
 }
 
 int render_output(const RenderCommandOptions& o) {
-  try {
-    return render_impl(o);
-  } catch (const CommandError& e) {
-    error(e.what());
-  } catch (const io::CaseError& e) {
-    error(e.what());
-  } catch (const io::IoError& e) {
-    error(e.what());
-  } catch (const fs::filesystem_error& e) {
-    error(e.what());
-  } catch (const render::RenderError& e) {
-    error(fmt::format("rendering failed: {}", e.what()));
-    return kInternalError;
-  } catch (const std::exception& e) {
-    error(fmt::format("internal error: {}", e.what()));
-    return kInternalError;
-  }
-  return kBadInput;
+  return guarded([&] { return render_impl(o); }, {.filesystem_is_input = true});
 }
 
 }  // namespace sph::app

@@ -20,7 +20,7 @@ struct RenderCommandOptions {
 };
 
 // Renders frames/frame_<step>.png for the outputs listed in out_dir/particles.pvd (or, without a
-// .pvd, for every out_dir/particles_*.vtu in step order). Returns an ExitStatus (run.hpp): kOk;
+// .pvd, for every out_dir/particles_*.vtu in step order). Returns an ExitStatus (cli.hpp): kOk;
 // kBadInput with one "sph: error: ..." line for a missing folder, case.toml or .vtu file, a
 // corrupt .vtu, a 1-D or 3-D output (frames are 2-D only) or a bad override; kInternalError when
 // the off-screen context fails.

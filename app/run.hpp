@@ -1,5 +1,7 @@
-// The run loop and the commands of the `sph` program.
+// `sph run` and `sph check`: a case file run (run_loop.hpp, run_observers.hpp) or checked.
 #pragma once
+
+#include "cli.hpp"
 
 #include <filesystem>
 #include <optional>
@@ -8,21 +10,12 @@
 
 namespace sph::app {
 
-// Exit statuses of `sph`, distinct so that scripts can tell failures apart.
-enum ExitStatus : int {
-  kOk = 0,
-  kInternalError = 1,
-  kBadInput = 2,     // case file, override, output folder or checkpoint refused
-  kBlowUp = 3,       // the run became unstable and was stopped
-  kInterrupted = 4,  // SIGINT / SIGTERM
-};
-
 struct RunOptions {
   std::filesystem::path case_file;
   std::optional<std::filesystem::path> out_dir;
   std::vector<std::string> overrides;  // --set key=value
   bool quiet = false;
-  bool render = true;  // --no-render turns frames and charts off
+  bool render = true;                            // --no-render turns frames and charts off
   std::optional<std::filesystem::path> restart;  // --restart checkpoint.h5: continue that run
 };
 

@@ -1,5 +1,6 @@
 #include "sweep.hpp"
 
+#include "cli.hpp"
 #include "interrupt.hpp"
 #include "run.hpp"
 
@@ -25,15 +26,6 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-void error(const std::string& msg) {
-  std::fflush(stdout);
-  fmt::print(stderr, "sph: error: {}\n", msg);
-}
-void warn(const std::string& msg) {
-  std::fflush(stdout);
-  fmt::print(stderr, "sph: warning: {}\n", msg);
-}
-
 struct SceneFacts {
   double spacing = 0, end_time = 0;
   long particles = 0;
@@ -46,14 +38,8 @@ SceneFacts facts_dim(const io::Config& cfg) {
 }
 
 SceneFacts scene_facts(const io::Config& cfg) {
-  switch (cfg.get_int("case.dimension")) {
-    case 1:
-      return facts_dim<1>(cfg);
-    case 2:
-      return facts_dim<2>(cfg);
-    default:
-      return facts_dim<3>(cfg);
-  }
+  return with_dimension(static_cast<int>(cfg.get_int("case.dimension")),
+                        [&](auto d) { return facts_dim<decltype(d)::value>(cfg); });
 }
 
 }  // namespace

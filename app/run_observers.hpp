@@ -1,0 +1,351 @@
+// The observers of `sph run` (observers.hpp), in the order the run lists them: the progress line,
+// diagnostics.csv, the .vtu/.pvd series, checkpoint.h5, the frames, the scene's analysis, and the
+// report (summary.csv, the closing lines, the blow-up hint).
+#pragma once
+
+#include "cli.hpp"
+#include "interrupt.hpp"
+#include "observers.hpp"
+#include "progress.hpp"
+#include "render_command.hpp"
+#include "run_loop.hpp"
+
+#include "cases/analysis.hpp"
+#include "io/checkpoint.hpp"
+#include "io/output.hpp"
+#include "render/render.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace sph::app {
+
+// The progress line on stdout (progress.hpp), from the state the run starts from.
+template <int D>
+class ProgressObserver final : public RunObserver<D> {
+ public:
+  explicit ProgressObserver(const RunContext<D>& ctx) : ctx_(ctx) {}
+  void on_start(const Solver<D>& s) override {
+    progress_.emplace(Progress::choose(ctx_.options.quiet), ctx_.scene.end_time, s.step_count(),
+                      s.time());
+  }
+  void on_step(const Solver<D>& s, double dt) override {
+    progress_->update(s.step_count(), s.time(), dt);
+  }
+  void on_finish(const Solver<D>&, const RunEnd&) override { progress_->finish(); }
+  void on_blow_up(const Solver<D>&, const BlowUp&) override { progress_->finish(); }
+
+ private:
+  const RunContext<D>& ctx_;
+  std::optional<Progress> progress_;
+};
+
+// diagnostics.csv: a row every output.diagnostics_every steps, at the start of a fresh run, at the
+// end and after a blow-up (the state the failed step started from); a restart appends.
+template <int D>
+class DiagnosticsObserver final : public RunObserver<D> {
+ public:
+  // Non-const: Solver::divergence_rms() computes the divergence when first asked for.
+  // const once Solver's queries are const
+  DiagnosticsObserver(const RunContext<D>& ctx, Solver<D>& solver)
+      : ctx_(ctx),
+        solver_(solver),
+        every_(static_cast<long>(ctx.cfg.get_int("output.diagnostics_every"))),
+        log_(ctx.out / "diagnostics.csv",
+             {"step", "time", "dt", "kinetic_energy", "density_rms", "divergence_rms",
+              "wall_seconds", "mesh_density_rms", "max_speed"},
+             /*append=*/ctx.restarted) {}
+  void on_start(const Solver<D>&) override {
+    if (!ctx_.restarted) row();
+  }
+  void on_step(const Solver<D>& s, double) override {
+    if (s.step_count() % every_ == 0) row();
+  }
+  void on_finish(const Solver<D>& s, const RunEnd&) override {
+    if (s.step_count() % every_ != 0) row();
+  }
+  void on_blow_up(const Solver<D>&, const BlowUp&) override { row(); }
+
+ private:
+  void row() {
+    const auto& d = solver_.diagnostics();
+    log_.row({static_cast<double>(solver_.step_count()), solver_.time(), solver_.last_dt(),
+              d.kinetic_energy, d.density_rms, solver_.divergence_rms(), ctx_.seconds(),
+              solver_.mesh_density_rms(), d.max_speed});
+  }
+  const RunContext<D>& ctx_;
+  Solver<D>& solver_;
+  long every_;
+  io::CsvLog log_;
+};
+
+// particles_<step>.vtu at every output instant, listed in particles.pvd (output.vtu = false: none);
+// a restart keeps the entries of the .pvd up to its time.
+template <int D>
+class SeriesObserver final : public RunObserver<D> {
+ public:
+  SeriesObserver(const RunContext<D>& ctx, const Solver<D>& s)
+      : ctx_(ctx), vtu_(ctx.cfg.get_bool("output.vtu")), pvd_(ctx.out / "particles.pvd") {
+    if (ctx.restarted) pvd_.keep_existing_up_to(s.time());
+  }
+  void on_output(const Solver<D>& s) override {
+    if (!vtu_) return;
+    const std::string name = fmt::format("particles_{:06d}.vtu", s.step_count());
+    io::write_vtu<D>(ctx_.out / name, s.view());
+    pvd_.add(s.time(), name);
+  }
+
+ private:
+  const RunContext<D>& ctx_;
+  bool vtu_;
+  io::PvdSeries pvd_;
+};
+
+template <int D>
+io::Checkpoint make_checkpoint(const Solver<D>& s, const io::Config& cfg) {
+  io::Checkpoint c;
+  c.dimension = D;
+  c.scene = cfg.get_string("case.name");
+  c.case_text = cfg.to_toml();
+  c.program_version = "sph 0.1.0";
+  c.time = s.time();
+  c.step = s.step_count();
+  c.dt = s.last_dt();
+  const auto& ps = s.particles();
+  for (std::size_t a = 0; a < ps.size(); ++a)
+    for (int k = 0; k < D; ++k) {
+      c.r.push_back(ps.r[a][k]);
+      c.u.push_back(ps.u[a][k]);
+    }
+  c.m = ps.m;
+  c.rho = ps.rho;
+  c.p = ps.p;
+  c.phase = ps.phase;
+  c.id = ps.id;
+  c.next_id = ps.size() ? *std::max_element(ps.id.begin(), ps.id.end()) + 1 : 0;
+  c.scalars["wall_reflections"] = static_cast<double>(s.wall_reflections());
+  if (s.has_open_boundaries()) {  // the inlet state: slots, mass counters, ids, random numbers
+    const auto ob = s.open_boundary_state();
+    c.solver_state = ob.slot_volume;
+    c.scalars["mass_in"] = ob.mass_in;
+    c.scalars["mass_out"] = ob.mass_out;
+    c.next_id = std::max(c.next_id, ob.next_id);
+    c.rng_state = ob.rng;
+  }
+  return c;
+}
+
+// checkpoint.h5 every output.checkpoint_every steps and at the end (also of an interrupted run).
+template <int D>
+class CheckpointObserver final : public RunObserver<D> {
+ public:
+  explicit CheckpointObserver(const RunContext<D>& ctx)
+      : ctx_(ctx), every_(static_cast<long>(ctx.cfg.get_int("output.checkpoint_every"))) {}
+  void on_step(const Solver<D>& s, double) override {
+    if (every_ > 0 && s.step_count() % every_ == 0) write(s);
+  }
+  void on_finish(const Solver<D>& s, const RunEnd&) override { write(s); }
+
+ private:
+  void write(const Solver<D>& s) {
+    io::write_checkpoint(ctx_.out / "checkpoint.h5", make_checkpoint(s, ctx_.cfg));
+  }
+  const RunContext<D>& ctx_;
+  long every_;
+};
+
+// frames/frame_<step>.png (2-D, unless --no-render): every render.every steps and render.interval
+// of time from the start of a fresh run, and at the end (render.final) unless interrupted.
+template <int D>
+class FrameObserver final : public RunObserver<D> {
+ public:
+  explicit FrameObserver(const RunContext<D>& ctx)
+      : ctx_(ctx),
+        schedule_{ctx.cfg.get_float("render.interval"),
+                  static_cast<long>(ctx.cfg.get_int("render.every"))},
+        wanted_(
+            ctx.options.render && D == 2 &&
+            (schedule_.every > 0 || schedule_.interval > 0 || ctx.cfg.get_bool("render.final"))) {}
+  void on_start(const Solver<D>& s) override {
+    schedule_.start(s.time());
+    if (!ctx_.restarted && scheduled()) render(s);
+  }
+  void on_step(const Solver<D>& s, double dt) override {
+    if (schedule_.due(s.time(), s.step_count(), dt)) render(s);
+  }
+  void on_finish(const Solver<D>& s, const RunEnd& end) override {
+    if (!end.interrupted() && (ctx_.cfg.get_bool("render.final") || scheduled())) render(s);
+  }
+  double render_seconds() const { return seconds_; }
+
+ private:
+  bool scheduled() const { return schedule_.every > 0 || schedule_.interval > 0; }
+  void render(const Solver<D>& s) {
+    if constexpr (D == 2) {
+      if (!wanted_ || s.step_count() == last_step_) return;
+      last_step_ = s.step_count();
+      const auto t0 = std::chrono::steady_clock::now();
+      if (!renderer_)
+        renderer_ = std::make_unique<render::FrameRenderer>(
+            frame_options_from_case(ctx_.cfg, ctx_.scene.params.h));
+      std::filesystem::create_directories(ctx_.out / "frames");
+      renderer_->render(s.view(),
+                        ctx_.out / "frames" / fmt::format("frame_{:06d}.png", s.step_count()));
+      seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    }
+  }
+  const RunContext<D>& ctx_;
+  Schedule schedule_;
+  bool wanted_;
+  std::unique_ptr<render::FrameRenderer> renderer_;
+  long last_step_ = -1;
+  double seconds_ = 0;
+};
+
+// The scene's analysis (cases/analysis.hpp): its hooks at every step and output, its comparison
+// files and charts at the end of a run that was not interrupted. A restarted run's analysis sees
+// the state it starts from as its first output.
+template <int D>
+class AnalysisObserver final : public RunObserver<D> {
+ public:
+  // Non-const: the analysis hooks take Solver<D>& (interpolate_velocity builds the neighbourhood).
+  // const once Solver's queries are const
+  AnalysisObserver(const RunContext<D>& ctx, cases::Analysis<D>& analysis, Solver<D>& solver)
+      : ctx_(ctx), analysis_(analysis), solver_(solver) {}
+  void on_start(const Solver<D>&) override {
+    if (ctx_.restarted) analysis_.on_output(solver_);
+  }
+  void on_step(const Solver<D>&, double) override { analysis_.on_step(solver_); }
+  void on_output(const Solver<D>&) override { analysis_.on_output(solver_); }
+  void on_finish(const Solver<D>&, const RunEnd& end) override {
+    if (end.interrupted()) return;
+    result_ = analysis_.finish(solver_, ctx_.out);
+    if (!ctx_.options.render || !ctx_.cfg.get_bool("analysis.charts")) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto backend = ctx_.cfg.get_string("render.backend") == "egl" ? render::Backend::EGL
+                                                                        : render::Backend::OSMesa;
+    for (const auto& [file, spec] : result_.charts) render::write_chart(spec, file, backend);
+    chart_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  const cases::AnalysisResult& result() const { return result_; }
+  double chart_seconds() const { return chart_seconds_; }
+
+ private:
+  const RunContext<D>& ctx_;
+  cases::Analysis<D>& analysis_;
+  Solver<D>& solver_;
+  cases::AnalysisResult result_;
+  double chart_seconds_ = 0;
+};
+
+// A word of a command line, quoted for a POSIX shell when it needs it.
+std::string shell_word(const std::string& w);
+// The command that continues an interrupted run: the same case, --out and --set, from its
+// checkpoint.
+std::string restart_command(const RunOptions& o, const std::filesystem::path& checkpoint);
+// "  wall time by part (...)": the parts of the steps that took any time, largest first.
+std::string time_breakdown(const StepTimings& t, double wall);
+// The hint after a blow-up: what to change for the check that failed.
+std::string blow_up_remedy(const BlowUp& b);
+
+// blowup_particles.csv: id, position, velocity, density and pressure of (at most 10000 of) the
+// particles that failed the check.
+template <int D>
+void write_offenders(const std::filesystem::path& file, const Solver<D>& s, const BlowUp& b) {
+  std::vector<std::vector<double>> rows;
+  const auto& ps = s.particles();
+  for (std::size_t a : b.particles) {
+    std::vector<double> r{static_cast<double>(ps.id[a])};
+    for (int k = 0; k < D; ++k) r.push_back(ps.r[a][k]);
+    for (int k = 0; k < D; ++k) r.push_back(ps.u[a][k]);
+    r.push_back(ps.rho[a]);
+    r.push_back(ps.p[a]);
+    rows.push_back(std::move(r));
+    if (rows.size() >= 10000) break;
+  }
+  std::vector<std::string> header{"id"};
+  const char* axes[] = {"x", "y", "z"};
+  for (int k = 0; k < D; ++k) header.push_back(axes[k]);
+  for (int k = 0; k < D; ++k) header.push_back(std::string("u") + axes[k]);
+  header.push_back("density");
+  header.push_back("pressure");
+  io::write_csv(file, header, rows);
+}
+
+// summary.csv and the closing lines: the stop reason, the wall time by part and the analysis'
+// lines; for an interrupted run the exit status and signal in summary.csv and the command that
+// continues it; after a blow-up the error, a hint and blowup_particles.csv.
+template <int D>
+class ReportObserver final : public RunObserver<D> {
+ public:
+  ReportObserver(const RunContext<D>& ctx, const FrameObserver<D>& frames,
+                 const AnalysisObserver<D>& analysis)
+      : ctx_(ctx), frames_(frames), analysis_(analysis) {}
+
+  void on_finish(const Solver<D>& s, const RunEnd& end) override {
+    if (end.interrupted()) {
+      // No final frame, comparison or charts: the run is to be continued. The stop reason goes
+      // into summary.csv as numbers, like every value there: the exit status and the signal (-1
+      // for request_interrupt()).
+      write_summary(s, ctx_.seconds(),
+                    {{"exit_status", static_cast<double>(kInterrupted)},
+                     {"stop_signal", static_cast<double>(end.interrupted_by)}});
+      const auto checkpoint = ctx_.out / "checkpoint.h5";
+      std::fflush(stdout);
+      fmt::print(stderr,
+                 "sph: interrupted by {} at step {}, t = {:.6g}; checkpoint written to {} "
+                 "(continue with: {})\n",
+                 interrupt_source(end.interrupted_by), s.step_count(), s.time(),
+                 checkpoint.string(), restart_command(ctx_.options, checkpoint));
+      return;
+    }
+    const double wall = ctx_.seconds();
+    const auto& res = analysis_.result();
+    write_summary(s, wall, res.figures);
+    fmt::print("sph: {} after {} steps, t = {:.6g}, wall {:.2f} s (render {:.2f} s)\n", end.reason,
+               s.step_count(), s.time(), wall, render_seconds());
+    fmt::print("{}\n", time_breakdown(s.timings(), wall));
+    for (const auto& line : res.summary) fmt::print("{}\n", line);
+  }
+
+  void on_blow_up(const Solver<D>& s, const BlowUp& b) override {
+    error(b.what());
+    hint(fmt::format("the step failed the '{}' check; {}. The last good output is kept in {}",
+                     b.check, blow_up_remedy(b), ctx_.out.string()));
+    write_offenders(ctx_.out / "blowup_particles.csv", s, b);
+  }
+
+ private:
+  double render_seconds() const { return frames_.render_seconds() + analysis_.chart_seconds(); }
+  void write_summary(const Solver<D>& s, double wall,
+                     const std::map<std::string, double>& figures) const {
+    std::ostringstream summary;
+    summary << "key,value\n";
+    summary << fmt::format(
+        "steps,{}\nsimulated_time,{:.17g}\nwall_seconds,{:.6g}\nrender_seconds,{:.6g}\n"
+        "particles,{}\n",
+        s.step_count(), s.time(), wall, render_seconds(), s.particles().size());
+    summary << fmt::format("wall_reflections,{}\n", s.wall_reflections());
+    summary << fmt::format("poisson_cg_iterations,{}\n", s.poisson_cg_iterations());
+    const auto& timing = s.timings();
+    for (int part = 0; part < static_cast<int>(StepPart::Count); ++part)
+      summary << fmt::format("seconds_{},{:.6g}\n", StepTimings::name(static_cast<StepPart>(part)),
+                             timing.seconds[static_cast<std::size_t>(part)]);
+    for (const auto& [k, v] : figures) summary << fmt::format("{},{:.17g}\n", k, v);
+    io::write_text_atomic(ctx_.out / "summary.csv", summary.str());
+  }
+  const RunContext<D>& ctx_;
+  const FrameObserver<D>& frames_;
+  const AnalysisObserver<D>& analysis_;
+};
+
+}  // namespace sph::app
