@@ -457,9 +457,8 @@ std::vector<const RunResult*> cavity_runs(Paper& p, FigureReport& f) {
       n = o.re1000_resolution;
       ov.push_back(fmt::format("particles.spacing={}", io::format_csv_number(1.0 / n)));
     }
-    // The Re = 1000 case takes twice the default step, which its 240 x 240 particles afford;
-    // coarser runs do not (at 120 x 120 the errors against Ghia grow by 40-100 %): the default
-    // step.
+    // The Re = 1000 case takes twice the default step, which only its 240 x 240 particles afford
+    // (bench/results/history-app.md): coarser runs take the default step.
     if (re == 1000 && n < 240) ov.push_back("time.cfl=0.25");
     const auto& r = p.run({fmt::format("cavity-re{}-n{}", re, n),
                            fmt::format("cavity-re{}.toml", re), with_common(ov), true},

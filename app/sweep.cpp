@@ -231,66 +231,86 @@ std::vector<render::Series> series_by_group(const std::vector<const SweepRow*>& 
   return out;
 }
 
-}  // namespace
-
-int sweep(const SweepOptions& o) {
-  // The case as the sweep's --set leave it, and the runs.
-  std::optional<io::Config> base;
-  std::vector<SweepPoint> points;
+// The case as the sweep's --set leave it, and the runs, each of whose case must load before
+// anything runs.
+struct SweepPlan {
+  io::Config base;
   std::vector<SweepRow> rows;
   std::vector<std::string> resolved;  // each run's case.toml
-  try {
-    if (!fs::exists(o.case_file))
-      throw io::CaseError(fmt::format("{}: no such case file", o.case_file.string()));
-    base = io::Config::load(o.case_file, cases::case_schema(), o.overrides);
-    SweepCaseInfo info;
-    info.scheme = base->get_string("scheme.name");
-    info.spacing = scene_facts(*base).spacing;
-    info.extent = base->get_array("domain.hi")[0] - base->get_array("domain.lo")[0];
-    info.cfl = base->get_float("time.cfl");
-    info.viscous = base->get_float("time.viscous");
-    info.sound = base->get_float("time.sound");
-    info.body_force = base->get_float("time.body_force");
-    info.dt = base->get_float("time.dt");
-    points = expand_sweep(o, info);
-    if (info.dt > 0 && o.dt_factors.empty() && (!o.spacings.empty() || !o.resolutions.empty()))
-      warn(fmt::format(
-          "the case's fixed time.dt = {} is kept at every spacing (--dt-factors 1 takes each run's "
-          "step from its stability limits)",
-          sweep_number(info.dt)));
-    // Every run's case must load before anything runs.
-    for (const auto& p : points) {
-      SweepRow r;
-      r.point = p;
-      const auto cfg = io::Config::load(o.case_file, cases::case_schema(), p.overrides);
-      resolved.push_back(cfg.to_toml());
-      const auto f = scene_facts(cfg);
-      r.particles = f.particles;
-      r.end_time = f.end_time;
-      rows.push_back(std::move(r));
-    }
-  } catch (const io::CaseError& e) {
-    error(e.what());
-    return kBadInput;
-  } catch (const std::invalid_argument& e) {
-    error(e.what());
-    return kBadInput;
-  }
-  const std::string case_name = base->get_string("case.name");
-  const fs::path out = o.out_dir ? *o.out_dir : fs::path("output") / "sweep" / case_name;
-  try {
-    io::ensure_writable_dir(out);
-  } catch (const io::IoError& e) {
-    error(e.what());
-    return kBadInput;
-  }
-  const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(points.size())));
-  fmt::print("sph sweep: case '{}', {} runs ({} at a time) -> {}\n", case_name, points.size(), jobs,
-             out.string());
-  std::fflush(stdout);
+};
 
+// Throws io::CaseError or std::invalid_argument for a case or options that do not make a sweep.
+SweepPlan plan_sweep(const SweepOptions& o) {
+  if (!fs::exists(o.case_file))
+    throw io::CaseError(fmt::format("{}: no such case file", o.case_file.string()));
+  SweepPlan plan{io::Config::load(o.case_file, cases::case_schema(), o.overrides), {}, {}};
+  const io::Config& base = plan.base;
+  SweepCaseInfo info;
+  info.scheme = base.get_string("scheme.name");
+  info.spacing = scene_facts(base).spacing;
+  info.extent = base.get_array("domain.hi")[0] - base.get_array("domain.lo")[0];
+  info.cfl = base.get_float("time.cfl");
+  info.viscous = base.get_float("time.viscous");
+  info.sound = base.get_float("time.sound");
+  info.body_force = base.get_float("time.body_force");
+  info.dt = base.get_float("time.dt");
+  const auto points = expand_sweep(o, info);
+  if (info.dt > 0 && o.dt_factors.empty() && (!o.spacings.empty() || !o.resolutions.empty()))
+    warn(fmt::format(
+        "the case's fixed time.dt = {} is kept at every spacing (--dt-factors 1 takes each run's "
+        "step from its stability limits)",
+        sweep_number(info.dt)));
+  for (const auto& p : points) {
+    SweepRow r;
+    r.point = p;
+    const auto cfg = io::Config::load(o.case_file, cases::case_schema(), p.overrides);
+    plan.resolved.push_back(cfg.to_toml());
+    const auto f = scene_facts(cfg);
+    r.particles = f.particles;
+    r.end_time = f.end_time;
+    plan.rows.push_back(std::move(r));
+  }
+  return plan;
+}
+
+// Whether the run in `dir` finished earlier with the same case (with --resume).
+bool finished_earlier(const SweepOptions& o, const fs::path& dir, const std::string& resolved) {
+  return o.resume && fs::exists(dir / "summary.csv") && fs::exists(dir / "case.toml") &&
+         io::read_text(dir / "case.toml") == resolved;
+}
+
+// One run of the sweep through the ordinary run loop, quiet and without rendering; its exit
+// status.
+int run_point(const SweepOptions& o, const SweepRow& r, const fs::path& dir) {
+  for (const char* f : {"summary.csv", "diagnostics.csv", "blowup_particles.csv", "checkpoint.h5"})
+    fs::remove(dir / f);  // a stale file of an earlier sweep must not pass for this run's
+  RunOptions ro;
+  ro.case_file = o.case_file;
+  ro.out_dir = dir;
+  ro.overrides = r.point.overrides;
+  ro.quiet = true;
+  ro.render = false;
+  return run(ro);
+}
+
+// The line of a finished run.
+void print_finished(const SweepRow& r, std::size_t done, std::size_t runs, double wall) {
+  std::string figs;
+  for (const auto& k : default_sweep_figures({r}))
+    figs += fmt::format(", {} {:.4g}", k, r.figures.at(k));
+  fmt::print(
+      "sph sweep: [{}/{}] {}: {}{}, {} steps, {:.3g} s{}\n", done, runs, r.point.name, r.status,
+      r.status == "blow-up" ? fmt::format(" at step {} (t = {:.4g})", r.blowup_step, r.blowup_time)
+                            : "",
+      r.steps, wall, figs);
+  std::fflush(stdout);
+}
+
+// Makes the runs, `jobs` at a time, rewriting sweep.csv after each; true when interrupted.
+bool make_runs(const SweepOptions& o, const fs::path& out, int jobs, SweepPlan& plan) {
   // SIGINT / SIGTERM stop the run in progress (it keeps its output and checkpoint) and the sweep.
   InterruptHandlers interrupt_guard;
+  auto& rows = plan.rows;
   std::mutex mu;
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
@@ -308,8 +328,7 @@ int sweep(const SweepOptions& o) {
       }
       SweepRow& r = rows[i];
       const fs::path dir = out / r.point.name;
-      if (o.resume && fs::exists(dir / "summary.csv") && fs::exists(dir / "case.toml") &&
-          io::read_text(dir / "case.toml") == resolved[i]) {
+      if (finished_earlier(o, dir, plan.resolved[i])) {
         // Finished earlier with the same case: its own wall time (summary.csv) stands.
         std::lock_guard<std::mutex> lock(mu);
         r.wall_seconds = io::read_summary(dir / "summary.csv")["wall_seconds"];
@@ -321,17 +340,8 @@ int sweep(const SweepOptions& o) {
                      r.point.name, fmt_num(r.wall_seconds, 3));
         continue;
       }
-      for (const char* f :
-           {"summary.csv", "diagnostics.csv", "blowup_particles.csv", "checkpoint.h5"})
-        fs::remove(dir / f);  // a stale file of an earlier sweep must not pass for this run's
-      RunOptions ro;
-      ro.case_file = o.case_file;
-      ro.out_dir = dir;
-      ro.overrides = r.point.overrides;
-      ro.quiet = true;
-      ro.render = false;
       const auto t0 = Clock::now();
-      const int code = run(ro);
+      const int code = run_point(o, r, dir);
       const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
       std::lock_guard<std::mutex> lock(mu);
       r.wall_seconds = wall;
@@ -339,18 +349,7 @@ int sweep(const SweepOptions& o) {
       if (code == kInterrupted) stop = true;
       ++done;
       write_table();
-      if (!o.quiet) {
-        std::string figs;
-        for (const auto& k : default_sweep_figures({r}))
-          figs += fmt::format(", {} {:.4g}", k, r.figures.at(k));
-        fmt::print("sph sweep: [{}/{}] {}: {}{}, {} steps, {:.3g} s{}\n", done, rows.size(),
-                   r.point.name, r.status,
-                   r.status == "blow-up"
-                       ? fmt::format(" at step {} (t = {:.4g})", r.blowup_step, r.blowup_time)
-                       : "",
-                   r.steps, wall, figs);
-        std::fflush(stdout);
-      }
+      if (!o.quiet) print_finished(r, done, rows.size(), wall);
     }
   };
   if (jobs == 1) {
@@ -361,17 +360,21 @@ int sweep(const SweepOptions& o) {
     for (auto& t : pool) t.join();
   }
   write_table();
+  return stop;
+}
 
-  // Charts and tables.
-  const std::vector<std::string> figs = o.figures.empty() ? default_sweep_figures(rows) : o.figures;
+// The charts of the runs that ended well: each figure against wall time and (with several dt
+// factors) against the factor, and the stability chart; the files written.
+std::vector<fs::path> sweep_charts(const SweepOptions& o, const std::vector<SweepRow>& rows,
+                                   const std::vector<std::string>& figs,
+                                   const std::string& case_name, const fs::path& out,
+                                   render::Backend backend) {
   const bool by_factor = o.dt_factors.size() > 1;
   const bool by_resolution = o.spacings.size() + o.resolutions.size() > 1;
   std::vector<const SweepRow*> ok;
   for (const auto& r : rows)
     if (r.status == "ok") ok.push_back(&r);
   std::vector<fs::path> charts;
-  const auto backend =
-      base->get_string("render.backend") == "egl" ? render::Backend::EGL : render::Backend::OSMesa;
   // render::write_chart's log axes (ChartSpec::log_x / log_y) place the points wrongly (VTK draws
   // the raw values on the log10 scale), so the charts plot log10 (errors, wall time) and log2
   // (dt factors) on linear axes.
@@ -382,61 +385,67 @@ int sweep(const SweepOptions& o) {
     return r.point.dt_factor ? std::log2(*r.point.dt_factor)
                              : std::numeric_limits<double>::quiet_NaN();
   };
-  if (o.charts) {
-    for (const auto& f : figs) {
-      auto fy = [&](const SweepRow& r) {
-        const auto it = r.figures.find(f);
-        return it == r.figures.end() ? std::numeric_limits<double>::quiet_NaN() : lg10(it->second);
-      };
-      render::ChartSpec c;
-      c.title = fmt::format("{}: {} against wall time", case_name, f);
-      c.x_label = "log10(wall time / s)";
-      c.y_label = fmt::format("log10({})", f);
-      c.series = series_by_group(
-          ok, by_factor && by_resolution, false,
-          [&](const SweepRow& r) { return lg10(r.wall_seconds); }, fy);
-      if (!c.series.empty()) draw(c, out / fmt::format("error_vs_wall_{}.png", f), backend, charts);
-      if (by_factor) {
-        render::ChartSpec d;
-        d.title = fmt::format("{}: {} of the stable runs against the dt factor", case_name, f);
-        d.x_label = "log2(dt / stability limit)";
-        d.y_label = fmt::format("log10({})", f);
-        d.series = series_by_group(ok, false, by_resolution, lg2_factor, fy);
-        if (!d.series.empty()) draw(d, out / fmt::format("error_vs_dt_{}.png", f), backend, charts);
-      }
-    }
+  for (const auto& f : figs) {
+    auto fy = [&](const SweepRow& r) {
+      const auto it = r.figures.find(f);
+      return it == r.figures.end() ? std::numeric_limits<double>::quiet_NaN() : lg10(it->second);
+    };
+    render::ChartSpec c;
+    c.title = fmt::format("{}: {} against wall time", case_name, f);
+    c.x_label = "log10(wall time / s)";
+    c.y_label = fmt::format("log10({})", f);
+    c.series = series_by_group(
+        ok, by_factor && by_resolution, false,
+        [&](const SweepRow& r) { return lg10(r.wall_seconds); }, fy);
+    if (!c.series.empty()) draw(c, out / fmt::format("error_vs_wall_{}.png", f), backend, charts);
     if (by_factor) {
-      std::vector<const SweepRow*> all;
-      for (const auto& r : rows)
-        if (r.status == "ok" || r.status == "blow-up") all.push_back(&r);
-      render::ChartSpec s;
-      s.title = fmt::format("{}: stability (1 = ran to the end; below: blew up there)", case_name);
-      s.x_label = "log2(dt / stability limit)";
-      s.y_label = "fraction of time.end reached";
-      s.y_range = std::make_pair(0.0, 1.1);
-      s.legend_position = "bottom-left";
-      s.series = series_by_group(all, false, by_resolution, lg2_factor, [](const SweepRow& r) {
-        return r.status == "ok" ? 1.0 : r.time_reached / r.end_time;
-      });
-      // Runs that ended without a blow-up but with errors above 1 (sweep_row_stable).
-      std::vector<const SweepRow*> diverged;
-      for (const auto* r : all)
-        if (r->status == "ok" && !sweep_row_stable(*r)) diverged.push_back(r);
-      if (!diverged.empty()) {
-        render::Series d;
-        d.label = "ran to the end but diverged (error > 1)";
-        d.style = render::Series::Style::Points;
-        d.color_index = 3;
-        for (const auto* r : diverged) {
-          d.x.push_back(lg2_factor(*r));
-          d.y.push_back(1.0);
-        }
-        s.series.push_back(std::move(d));
-      }
-      if (!s.series.empty()) draw(s, out / "stability.png", backend, charts);
+      render::ChartSpec d;
+      d.title = fmt::format("{}: {} of the stable runs against the dt factor", case_name, f);
+      d.x_label = "log2(dt / stability limit)";
+      d.y_label = fmt::format("log10({})", f);
+      d.series = series_by_group(ok, false, by_resolution, lg2_factor, fy);
+      if (!d.series.empty()) draw(d, out / fmt::format("error_vs_dt_{}.png", f), backend, charts);
     }
   }
+  if (by_factor) {
+    std::vector<const SweepRow*> all;
+    for (const auto& r : rows)
+      if (r.status == "ok" || r.status == "blow-up") all.push_back(&r);
+    render::ChartSpec s;
+    s.title = fmt::format("{}: stability (1 = ran to the end; below: blew up there)", case_name);
+    s.x_label = "log2(dt / stability limit)";
+    s.y_label = "fraction of time.end reached";
+    s.y_range = std::make_pair(0.0, 1.1);
+    s.legend_position = "bottom-left";
+    s.series = series_by_group(all, false, by_resolution, lg2_factor, [](const SweepRow& r) {
+      return r.status == "ok" ? 1.0 : r.time_reached / r.end_time;
+    });
+    // Runs that ended without a blow-up but with errors above 1 (sweep_row_stable).
+    std::vector<const SweepRow*> diverged;
+    for (const auto* r : all)
+      if (r->status == "ok" && !sweep_row_stable(*r)) diverged.push_back(r);
+    if (!diverged.empty()) {
+      render::Series d;
+      d.label = "ran to the end but diverged (error > 1)";
+      d.style = render::Series::Style::Points;
+      d.color_index = 3;
+      for (const auto* r : diverged) {
+        d.x.push_back(lg2_factor(*r));
+        d.y.push_back(1.0);
+      }
+      s.series.push_back(std::move(d));
+    }
+    if (!s.series.empty()) draw(s, out / "stability.png", backend, charts);
+  }
+  return charts;
+}
 
+// sweep.md and the same tables on stdout.
+void write_tables(const SweepOptions& o, const std::vector<SweepRow>& rows,
+                  const std::vector<std::string>& figs, const std::string& case_name,
+                  const fs::path& out, const std::vector<fs::path>& charts) {
+  const bool by_factor = o.dt_factors.size() > 1;
+  const bool by_resolution = o.spacings.size() + o.resolutions.size() > 1;
   std::string md = fmt::format("# Sweep of `{}` ({})\n\n", case_name, o.case_file.string());
   md += result_table(rows, figs, true);
   const std::string txt = result_table(rows, figs, false);
@@ -456,6 +465,43 @@ int sweep(const SweepOptions& o) {
   for (const auto& c : charts) fmt::print(", {}", c.filename().string());
   fmt::print("\n");
   std::fflush(stdout);
+}
+
+}  // namespace
+
+int sweep(const SweepOptions& o) {
+  std::optional<SweepPlan> plan;
+  try {
+    plan = plan_sweep(o);
+  } catch (const io::CaseError& e) {
+    error(e.what());
+    return kBadInput;
+  } catch (const std::invalid_argument& e) {
+    error(e.what());
+    return kBadInput;
+  }
+  const std::string case_name = plan->base.get_string("case.name");
+  const fs::path out = o.out_dir ? *o.out_dir : fs::path("output") / "sweep" / case_name;
+  try {
+    io::ensure_writable_dir(out);
+  } catch (const io::IoError& e) {
+    error(e.what());
+    return kBadInput;
+  }
+  const std::size_t runs = plan->rows.size();
+  const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(runs)));
+  fmt::print("sph sweep: case '{}', {} runs ({} at a time) -> {}\n", case_name, runs, jobs,
+             out.string());
+  std::fflush(stdout);
+  const bool stop = make_runs(o, out, jobs, *plan);
+
+  const auto& rows = plan->rows;
+  const std::vector<std::string> figs = o.figures.empty() ? default_sweep_figures(rows) : o.figures;
+  const auto backend = plan->base.get_string("render.backend") == "egl" ? render::Backend::EGL
+                                                                        : render::Backend::OSMesa;
+  const std::vector<fs::path> charts =
+      o.charts ? sweep_charts(o, rows, figs, case_name, out, backend) : std::vector<fs::path>{};
+  write_tables(o, rows, figs, case_name, out, charts);
   return stop ? kInterrupted : kOk;
 }
 
