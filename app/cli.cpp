@@ -26,9 +26,9 @@ void error(const std::string& msg) { message("error", msg); }
 void warn(const std::string& msg) { message("warning", msg); }
 void hint(const std::string& msg) { message("hint", msg); }
 
-int guarded_impl(int (*f)(void*), void* arg, const GuardOptions& options) {
+int guarded(const std::function<int()>& command, const GuardOptions& options) {
   try {
-    return f(arg);
+    return command();
   } catch (const CommandError& e) {
     error(e.what());
   } catch (const io::CaseError& e) {

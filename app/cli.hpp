@@ -2,6 +2,7 @@
 // exceptions to them and the choice of the template instance for the case's dimension.
 #pragma once
 
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
@@ -38,15 +39,10 @@ struct GuardOptions {
   bool filesystem_is_input = false;
 };
 
-// Runs the command f (returning an ExitStatus) and maps what it throws to one error line and an
+// Runs the command (returning an ExitStatus) and maps what it throws to one error line and an
 // exit status: refused input (CommandError, io::CaseError, io::IoError) kBadInput, a failed
 // renderer and anything else kInternalError.
-int guarded_impl(int (*f)(void*), void* arg, const GuardOptions& options);
-template <class F>
-int guarded(F&& f, const GuardOptions& options = {}) {
-  return guarded_impl([](void* p) { return (*static_cast<std::remove_reference_t<F>*>(p))(); }, &f,
-                      options);
-}
+int guarded(const std::function<int()>& command, const GuardOptions& options = {});
 
 // f(std::integral_constant<int, D>{}) for D = dim: 1, 2, or 3 (the schema allows no other).
 template <class F>

@@ -306,10 +306,9 @@ void print_finished(const SweepRow& r, std::size_t done, std::size_t runs, doubl
   std::fflush(stdout);
 }
 
-// Makes the runs, `jobs` at a time, rewriting sweep.csv after each; true when interrupted.
+// Makes the runs, `jobs` at a time, rewriting sweep.csv after each; true when interrupted (by
+// the signals that the caller's InterruptHandlers catch).
 bool make_runs(const SweepOptions& o, const fs::path& out, int jobs, SweepPlan& plan) {
-  // SIGINT / SIGTERM stop the run in progress (it keeps its output and checkpoint) and the sweep.
-  InterruptHandlers interrupt_guard;
   auto& rows = plan.rows;
   std::mutex mu;
   std::atomic<std::size_t> next{0};
@@ -493,6 +492,8 @@ int sweep(const SweepOptions& o) {
   fmt::print("sph sweep: case '{}', {} runs ({} at a time) -> {}\n", case_name, runs, jobs,
              out.string());
   std::fflush(stdout);
+  // SIGINT / SIGTERM stop the run in progress (it keeps its output and checkpoint) and the sweep.
+  InterruptHandlers interrupt_guard;
   const bool stop = make_runs(o, out, jobs, *plan);
 
   const auto& rows = plan->rows;
