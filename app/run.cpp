@@ -192,6 +192,8 @@ void describe_run(const RunContext<D>& ctx, const Solver<D>& solver) {
              solver.next_dt());
 }
 
+// `sph run` of a D-dimensional case: the solver, the output folder, the opening lines, the
+// observers and the loop.
 template <int D>
 int run_dim(const io::Config& cfg, const RunOptions& opt) {
   const auto t_start = std::chrono::steady_clock::now();
@@ -227,6 +229,8 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   AnalysisObserver<D> analysis_hooks(ctx, *analysis, solver);
   ReportObserver<D> report(ctx, frames, analysis_hooks);
   OutputInstants instants(cfg, analysis->output_times(), scene.end_time);
+  // In the order of the files a step writes. The diagnostics row comes before the analysis: its
+  // divergence sum then meets the solver's lazily built neighbourhood parts as it always did.
   return run_loop<D>(
       solver, ctx, instants,
       {&progress, &diagnostics, &series, &checkpoints, &frames, &analysis_hooks, &report});
