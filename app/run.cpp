@@ -21,47 +21,6 @@
 #include <optional>
 
 namespace sph::app {
-
-std::string shell_word(const std::string& w) {
-  const bool plain = !w.empty() && w.find_first_not_of(
-                                       "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMN"
-                                       "OPQRSTUVWXYZ0123456789_@%+=:,./-") == std::string::npos;
-  if (plain) return w;
-  std::string q = "'";
-  for (char c : w) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string restart_command(const RunOptions& o, const std::filesystem::path& checkpoint) {
-  std::string c = "sph run " + shell_word(o.case_file.string());
-  if (o.out_dir) c += " --out " + shell_word(o.out_dir->string());
-  for (const auto& s : o.overrides) c += " --set " + shell_word(s);
-  return c + " --restart " + shell_word(checkpoint.string());
-}
-
-std::string time_breakdown(const StepTimings& t, double wall) {
-  std::vector<std::pair<double, const char*>> parts;
-  for (int p = 0; p < static_cast<int>(StepPart::Count); ++p)
-    if (t.seconds[static_cast<std::size_t>(p)] > 0)
-      parts.emplace_back(t.seconds[static_cast<std::size_t>(p)],
-                         StepTimings::name(static_cast<StepPart>(p)));
-  std::sort(parts.begin(), parts.end(), std::greater<>());
-  std::string out =
-      fmt::format("  wall time by part ({:.1f} of {:.1f} s in the steps):", t.total(), wall);
-  for (std::size_t i = 0; i < parts.size(); ++i)
-    out += fmt::format("{} {} {:.0f} %", i ? "," : "", parts[i].second,
-                       wall > 0 ? 100.0 * parts[i].first / wall : 0.0);
-  return out;
-}
-
-std::string blow_up_remedy(const BlowUp& b) {
-  return b.check == "density-collapse"
-             ? "without the density correction (3.12) the particle density drifts: use "
-               "scheme.name = projection-density (or raise stability.max_density_rms to go on)"
-             : "reduce time.dt (or time.cfl / time.viscous / time.sound) below the binding limit, "
-               "or refine the spacing";
-}
-
 namespace {
 
 namespace fs = std::filesystem;
@@ -128,9 +87,9 @@ Particles<D> particles_from(const io::Checkpoint& c, const fs::path& file, const
 // The solver of the scene's initial particles, or of the state saved in `restart` (refused unless
 // it belongs to this scene); the solver's own refusals become the case's.
 template <int D>
-std::unique_ptr<Solver<D>> make_solver(const io::Config& cfg, const cases::Scene<D>& scene,
-                                       const RunOptions& opt,
-                                       const std::optional<io::Checkpoint>& restart) {
+std::unique_ptr<Solver<D>> solver_for_run(const io::Config& cfg, const cases::Scene<D>& scene,
+                                          const RunOptions& opt,
+                                          const std::optional<io::Checkpoint>& restart) {
   try {
     if (!restart) return std::make_unique<Solver<D>>(scene.params, scene.particles);
     auto solver = std::make_unique<Solver<D>>(
@@ -204,7 +163,7 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
                                                          : fs::path("output") / scene.name;
   std::optional<io::Checkpoint> restart;
   if (opt.restart) restart = io::read_checkpoint(*opt.restart);
-  const auto solver_ptr = make_solver<D>(cfg, scene, opt, restart);
+  const auto solver_ptr = solver_for_run<D>(cfg, scene, opt, restart);
   Solver<D>& solver = *solver_ptr;
   refuse_endless(cfg, scene, solver);
   io::ensure_writable_dir(out);

@@ -247,8 +247,6 @@ class AnalysisObserver final : public RunObserver<D> {
   double chart_seconds_ = 0;
 };
 
-// A word of a command line, quoted for a POSIX shell when it needs it.
-std::string shell_word(const std::string& w);
 // The command that continues an interrupted run: the same case, --out and --set, from its
 // checkpoint.
 std::string restart_command(const RunOptions& o, const std::filesystem::path& checkpoint);

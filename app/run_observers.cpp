@@ -1,0 +1,56 @@
+#include "run_observers.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <functional>
+#include <utility>
+#include <vector>
+
+namespace sph::app {
+namespace {
+
+// A word of a command line, quoted for a POSIX shell when it needs it.
+std::string shell_word(const std::string& w) {
+  const bool plain = !w.empty() && w.find_first_not_of(
+                                       "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMN"
+                                       "OPQRSTUVWXYZ0123456789_@%+=:,./-") == std::string::npos;
+  if (plain) return w;
+  std::string q = "'";
+  for (char c : w) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+}  // namespace
+
+std::string restart_command(const RunOptions& o, const std::filesystem::path& checkpoint) {
+  std::string c = "sph run " + shell_word(o.case_file.string());
+  if (o.out_dir) c += " --out " + shell_word(o.out_dir->string());
+  for (const auto& s : o.overrides) c += " --set " + shell_word(s);
+  return c + " --restart " + shell_word(checkpoint.string());
+}
+
+std::string time_breakdown(const StepTimings& t, double wall) {
+  std::vector<std::pair<double, const char*>> parts;
+  for (int p = 0; p < static_cast<int>(StepPart::Count); ++p)
+    if (t.seconds[static_cast<std::size_t>(p)] > 0)
+      parts.emplace_back(t.seconds[static_cast<std::size_t>(p)],
+                         StepTimings::name(static_cast<StepPart>(p)));
+  std::sort(parts.begin(), parts.end(), std::greater<>());
+  std::string out =
+      fmt::format("  wall time by part ({:.1f} of {:.1f} s in the steps):", t.total(), wall);
+  for (std::size_t i = 0; i < parts.size(); ++i)
+    out += fmt::format("{} {} {:.0f} %", i ? "," : "", parts[i].second,
+                       wall > 0 ? 100.0 * parts[i].first / wall : 0.0);
+  return out;
+}
+
+std::string blow_up_remedy(const BlowUp& b) {
+  return b.check == "density-collapse"
+             ? "without the density correction (3.12) the particle density drifts: use "
+               "scheme.name = projection-density (or raise stability.max_density_rms to go on)"
+             : "reduce time.dt (or time.cfl / time.viscous / time.sound) below the binding limit, "
+               "or refine the spacing";
+}
+
+}  // namespace sph::app
