@@ -9,6 +9,7 @@
 #include "cases/scene.hpp"
 #include "cases/schema.hpp"
 #include "io/checkpoint.hpp"
+#include "io/checkpoint_state.hpp"
 #include "io/config.hpp"
 #include "io/output.hpp"
 
@@ -61,29 +62,6 @@ void warn_dt(const Solver<D>& s) {
           name, v, p.dt / v));
 }
 
-// The particles of a checkpoint, refused unless it belongs to this scene and dimension.
-template <int D>
-Particles<D> particles_from(const io::Checkpoint& c, const fs::path& file, const io::Config& cfg) {
-  const std::string scene = cfg.get_string("case.name");
-  if (c.dimension != D)
-    throw io::IoError(fmt::format("checkpoint '{}': a {}-D run, but the case '{}' is {}-D",
-                                  file.string(), c.dimension, cfg.origin(), D));
-  if (c.scene != scene)
-    throw io::IoError(fmt::format("checkpoint '{}': saved by scene '{}', not '{}' ({})",
-                                  file.string(), c.scene, scene, cfg.origin()));
-  Particles<D> ps;
-  for (std::size_t a = 0; a < c.size(); ++a) {
-    Vec<D> r, u;
-    for (int k = 0; k < D; ++k) {
-      r[k] = c.r[a * D + k];
-      u[k] = c.u[a * D + k];
-    }
-    ps.push_back(r, u, c.m[a], c.rho[a], c.phase[a], c.id[a]);
-    ps.p.back() = c.p[a];
-  }
-  return ps;
-}
-
 // The solver of the scene's initial particles, or of the state saved in `restart` (refused unless
 // it belongs to this scene); the solver's own refusals become the case's.
 template <int D>
@@ -92,34 +70,8 @@ std::unique_ptr<Solver<D>> solver_for_run(const io::Config& cfg, const cases::Sc
                                           const std::optional<io::Checkpoint>& restart) {
   try {
     if (!restart) return std::make_unique<Solver<D>>(scene.params, scene.particles);
-    auto solver = std::make_unique<Solver<D>>(
-        scene.params, particles_from<D>(*restart, *opt.restart, cfg), restart->time, restart->step);
-    const auto it = restart->scalars.find("wall_reflections");
-    solver->restore_counters(restart->dt,
-                             it == restart->scalars.end() ? 0 : static_cast<long>(it->second));
-    if (solver->has_open_boundaries()) {
-      OpenBoundaryState ob;
-      ob.slot_volume = restart->solver_state;
-      auto scalar = [&](const char* k) {
-        const auto f = restart->scalars.find(k);
-        return f == restart->scalars.end() ? 0.0 : f->second;
-      };
-      ob.mass_in = scalar("mass_in");
-      ob.mass_out = scalar("mass_out");
-      ob.next_id = restart->next_id;
-      ob.rng = restart->rng_state;
-      if (ob.rng.empty())
-        throw io::IoError(fmt::format(
-            "checkpoint '{}': holds no inlet state (random-number state), but the case '{}' "
-            "has open boundaries",
-            opt.restart->string(), cfg.origin()));
-      try {
-        solver->restore_open_boundary_state(ob);
-      } catch (const std::invalid_argument& e) {
-        throw io::IoError(fmt::format("checkpoint '{}': {}", opt.restart->string(), e.what()));
-      }
-    }
-    return solver;
+    return io::restart_solver<D>(scene.params, *restart, *opt.restart, cfg.get_string("case.name"),
+                                 cfg.origin());
   } catch (const std::invalid_argument& e) {
     throw io::CaseError(fmt::format("{}: {}", cfg.origin(), e.what()));
   }
@@ -173,7 +125,7 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   warn_dt(solver);
 
   SeriesObserver<D> series(ctx, solver);
-  DiagnosticsObserver<D> diagnostics(ctx, solver);
+  DiagnosticsObserver<D> diagnostics(ctx);
   if (restart && restart->case_text != cfg.to_toml())
     warn(fmt::format("the case differs from the one saved in {}; continuing with the current case",
                      opt.restart->string()));
@@ -185,7 +137,7 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   ProgressObserver<D> progress(ctx);
   CheckpointObserver<D> checkpoints(ctx);
   FrameObserver<D> frames(ctx);
-  AnalysisObserver<D> analysis_hooks(ctx, *analysis, solver);
+  AnalysisObserver<D> analysis_hooks(ctx, *analysis);
   ReportObserver<D> report(ctx, frames, analysis_hooks);
   OutputInstants instants(cfg, analysis->output_times(), scene.end_time);
   // In the order of the files a step writes. The diagnostics row comes before the analysis: its

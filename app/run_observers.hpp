@@ -12,6 +12,7 @@
 
 #include "cases/analysis.hpp"
 #include "io/checkpoint.hpp"
+#include "io/checkpoint_state.hpp"
 #include "io/output.hpp"
 #include "render/render.hpp"
 
@@ -54,36 +55,32 @@ class ProgressObserver final : public RunObserver<D> {
 template <int D>
 class DiagnosticsObserver final : public RunObserver<D> {
  public:
-  // Non-const: Solver::divergence_rms() computes the divergence when first asked for.
-  // const once Solver's queries are const
-  DiagnosticsObserver(const RunContext<D>& ctx, Solver<D>& solver)
+  explicit DiagnosticsObserver(const RunContext<D>& ctx)
       : ctx_(ctx),
-        solver_(solver),
         every_(static_cast<long>(ctx.cfg.get_int("output.diagnostics_every"))),
         log_(ctx.out / "diagnostics.csv",
              {"step", "time", "dt", "kinetic_energy", "density_rms", "divergence_rms",
               "wall_seconds", "mesh_density_rms", "max_speed"},
              /*append=*/ctx.restarted) {}
-  void on_start(const Solver<D>&) override {
-    if (!ctx_.restarted) row();
+  void on_start(const Solver<D>& s) override {
+    if (!ctx_.restarted) row(s);
   }
   void on_step(const Solver<D>& s, double) override {
-    if (s.step_count() % every_ == 0) row();
+    if (s.step_count() % every_ == 0) row(s);
   }
   void on_finish(const Solver<D>& s, const RunEnd&) override {
-    if (s.step_count() % every_ != 0) row();
+    if (s.step_count() % every_ != 0) row(s);
   }
-  void on_blow_up(const Solver<D>&, const BlowUp&) override { row(); }
+  void on_blow_up(const Solver<D>& s, const BlowUp&) override { row(s); }
 
  private:
-  void row() {
-    const auto& d = solver_.diagnostics();
-    log_.row({static_cast<double>(solver_.step_count()), solver_.time(), solver_.last_dt(),
-              d.kinetic_energy, d.density_rms, solver_.divergence_rms(), ctx_.seconds(),
-              solver_.mesh_density_rms(), d.max_speed});
+  void row(const Solver<D>& s) {
+    const auto& d = s.diagnostics();
+    log_.row({static_cast<double>(s.step_count()), s.time(), s.last_dt(), d.kinetic_energy,
+              d.density_rms, s.divergence_rms(), ctx_.seconds(), s.mesh_density_rms(),
+              d.max_speed});
   }
   const RunContext<D>& ctx_;
-  Solver<D>& solver_;
   long every_;
   io::CsvLog log_;
 };
@@ -110,40 +107,6 @@ class SeriesObserver final : public RunObserver<D> {
   io::PvdSeries pvd_;
 };
 
-template <int D>
-io::Checkpoint make_checkpoint(const Solver<D>& s, const io::Config& cfg) {
-  io::Checkpoint c;
-  c.dimension = D;
-  c.scene = cfg.get_string("case.name");
-  c.case_text = cfg.to_toml();
-  c.program_version = "sph 0.1.0";
-  c.time = s.time();
-  c.step = s.step_count();
-  c.dt = s.last_dt();
-  const auto& ps = s.particles();
-  for (std::size_t a = 0; a < ps.size(); ++a)
-    for (int k = 0; k < D; ++k) {
-      c.r.push_back(ps.r[a][k]);
-      c.u.push_back(ps.u[a][k]);
-    }
-  c.m = ps.m;
-  c.rho = ps.rho;
-  c.p = ps.p;
-  c.phase = ps.phase;
-  c.id = ps.id;
-  c.next_id = ps.size() ? *std::max_element(ps.id.begin(), ps.id.end()) + 1 : 0;
-  c.scalars["wall_reflections"] = static_cast<double>(s.wall_reflections());
-  if (s.has_open_boundaries()) {  // the inlet state: slots, mass counters, ids, random numbers
-    const auto ob = s.open_boundary_state();
-    c.solver_state = ob.slot_volume;
-    c.scalars["mass_in"] = ob.mass_in;
-    c.scalars["mass_out"] = ob.mass_out;
-    c.next_id = std::max(c.next_id, ob.next_id);
-    c.rng_state = ob.rng;
-  }
-  return c;
-}
-
 // checkpoint.h5 every output.checkpoint_every steps and at the end (also of an interrupted run).
 template <int D>
 class CheckpointObserver final : public RunObserver<D> {
@@ -157,7 +120,9 @@ class CheckpointObserver final : public RunObserver<D> {
 
  private:
   void write(const Solver<D>& s) {
-    io::write_checkpoint(ctx_.out / "checkpoint.h5", make_checkpoint(s, ctx_.cfg));
+    io::write_checkpoint(
+        ctx_.out / "checkpoint.h5",
+        io::to_checkpoint(s.state(), ctx_.cfg.get_string("case.name"), ctx_.cfg.to_toml()));
   }
   const RunContext<D>& ctx_;
   long every_;
@@ -217,18 +182,16 @@ class FrameObserver final : public RunObserver<D> {
 template <int D>
 class AnalysisObserver final : public RunObserver<D> {
  public:
-  // Non-const: the analysis hooks take Solver<D>& (interpolate_velocity builds the neighbourhood).
-  // const once Solver's queries are const
-  AnalysisObserver(const RunContext<D>& ctx, cases::Analysis<D>& analysis, Solver<D>& solver)
-      : ctx_(ctx), analysis_(analysis), solver_(solver) {}
-  void on_start(const Solver<D>&) override {
-    if (ctx_.restarted) analysis_.on_output(solver_);
+  AnalysisObserver(const RunContext<D>& ctx, cases::Analysis<D>& analysis)
+      : ctx_(ctx), analysis_(analysis) {}
+  void on_start(const Solver<D>& s) override {
+    if (ctx_.restarted) analysis_.on_output(s);
   }
-  void on_step(const Solver<D>&, double) override { analysis_.on_step(solver_); }
-  void on_output(const Solver<D>&) override { analysis_.on_output(solver_); }
-  void on_finish(const Solver<D>&, const RunEnd& end) override {
+  void on_step(const Solver<D>& s, double) override { analysis_.on_step(s); }
+  void on_output(const Solver<D>& s) override { analysis_.on_output(s); }
+  void on_finish(const Solver<D>& s, const RunEnd& end) override {
     if (end.interrupted()) return;
-    result_ = analysis_.finish(solver_, ctx_.out);
+    result_ = analysis_.finish(s, ctx_.out);
     if (!ctx_.options.render || !ctx_.cfg.get_bool("analysis.charts")) return;
     const auto t0 = std::chrono::steady_clock::now();
     const auto backend = ctx_.cfg.get_string("render.backend") == "egl" ? render::Backend::EGL
@@ -242,7 +205,6 @@ class AnalysisObserver final : public RunObserver<D> {
  private:
   const RunContext<D>& ctx_;
   cases::Analysis<D>& analysis_;
-  Solver<D>& solver_;
   cases::AnalysisResult result_;
   double chart_seconds_ = 0;
 };

@@ -56,7 +56,7 @@ class ChannelAnalysis final : public Analysis<2> {
                     : poiseuille_velocity(y - y0_, t, L_, nu_, drive_);
   }
 
-  void on_output(Solver<2>& s) override {
+  void on_output(const Solver<2>& s) override {
     const double t = s.time();
     const bool wanted = std::any_of(times_.begin(), times_.end(),
                                     [&](double x) { return near_time(t, x, s.last_dt()); });
@@ -88,7 +88,7 @@ class ChannelAnalysis final : public Analysis<2> {
     profiles_.push_back(std::move(p));
   }
 
-  AnalysisResult finish(Solver<2>&, const std::filesystem::path& out) override {
+  AnalysisResult finish(const Solver<2>&, const std::filesystem::path& out) override {
     AnalysisResult res;
     std::vector<std::vector<double>> rows, err_rows;
     ChartSpec chart_;
@@ -183,18 +183,18 @@ class Damping1D final : public Analysis<1> {
     if (!found) case_error(cfg, "analysis.track_id", fmt::format("no particle has id {}", track_));
   }
 
-  void on_step(Solver<1>& s) override {
+  void on_step(const Solver<1>& s) override {
     const auto& ps = s.particles();
     if (index_ >= ps.size() || ps.id[index_] != track_)  // the solver may renumber particles
       index_ =
           static_cast<std::size_t>(std::find(ps.id.begin(), ps.id.end(), track_) - ps.id.begin());
     rows_.push_back({s.time(), s.diagnostics().density_rms, ps.u[index_][0], ps.r[index_][0]});
   }
-  void on_output(Solver<1>& s) override {
+  void on_output(const Solver<1>& s) override {
     if (rows_.empty()) on_step(s);  // the initial state
   }
 
-  AnalysisResult finish(Solver<1>& s, const std::filesystem::path& out) override {
+  AnalysisResult finish(const Solver<1>& s, const std::filesystem::path& out) override {
     AnalysisResult res;
     std::vector<std::vector<double>> rms, vel;
     Series r{"density rms / rho0", {}, {}, Series::Style::Line};
@@ -254,7 +254,7 @@ class CavityAnalysis final : public Analysis<2> {
     re_ = std::abs(lid_) * L / sc.params.nu;
   }
 
-  void on_step(Solver<2>& s) override {
+  void on_step(const Solver<2>& s) override {
     // The density rms at the auxiliary-mesh cell centres against convective time (Fig. 4), one
     // row per state. A step's projection sums the mesh density of the state it starts from, so
     // the row of a state is completed by the next step (asking for the rms right after the step
@@ -266,7 +266,7 @@ class CavityAnalysis final : public Analysis<2> {
                           s.diagnostics().density_rms};
   }
 
-  void on_output(Solver<2>& s) override {
+  void on_output(const Solver<2>& s) override {
     if (rms_.empty() && !pending_) on_step(s);
     // Average the profiles over the outputs in the last 10 % of the run (a steady state).
     if (s.time() < 0.9 * sc_.end_time) return;
@@ -282,7 +282,7 @@ class CavityAnalysis final : public Analysis<2> {
     ++n_avg_;
   }
 
-  AnalysisResult finish(Solver<2>& s, const std::filesystem::path& out) override {
+  AnalysisResult finish(const Solver<2>& s, const std::filesystem::path& out) override {
     AnalysisResult res;
     if (n_avg_ == 0) on_output(s);
     if (pending_) {  // the final state: its mesh density rms summed now
@@ -333,7 +333,7 @@ class CavityAnalysis final : public Analysis<2> {
   // The velocity at Ghia's points against their table (column Re = re): ghia_comparison.csv,
   // ghia_errors.csv, the RMS and largest errors in units of the lid speed, and Ghia's points on
   // the two centre-line charts.
-  void compare_with_ghia(Solver<2>& s, int re, const std::filesystem::path& out,
+  void compare_with_ghia(const Solver<2>& s, int re, const std::filesystem::path& out,
                          AnalysisResult& res, ChartSpec& cu_chart, ChartSpec& cv_chart) const {
     const auto ref_dir = reference_dir();
     const auto gu = io::read_csv(ref_dir / "ghia1982_u_vertical_centreline.csv");
@@ -419,7 +419,7 @@ class CavityAnalysis final : public Analysis<2> {
     for (int i = 0; i <= 128; ++i) t.push_back(i / 128.0);
     return t;
   }
-  std::pair<std::vector<double>, std::vector<double>> profiles(Solver<2>& s,
+  std::pair<std::vector<double>, std::vector<double>> profiles(const Solver<2>& s,
                                                                const std::vector<double>& t) {
     const auto& d = sc_.params.domain;
     std::vector<Vec<2>> pu, pv;

@@ -27,11 +27,11 @@ class Analysis {
   // Instants at which the run must produce an output (exact times, dt is shortened to hit them).
   virtual std::vector<double> output_times() const { return {}; }
   // After every step.
-  virtual void on_step(Solver<D>&) {}
+  virtual void on_step(const Solver<D>&) {}
   // At every output, including the first and the last.
-  virtual void on_output(Solver<D>&) {}
+  virtual void on_output(const Solver<D>&) {}
   // At the end of the run: writes the comparison files into out_dir.
-  virtual AnalysisResult finish(Solver<D>&, const std::filesystem::path&) { return {}; }
+  virtual AnalysisResult finish(const Solver<D>&, const std::filesystem::path&) { return {}; }
 };
 
 // The analysis named by case.analysis (a do-nothing one for "none"). Throws io::CaseError when the

@@ -49,7 +49,7 @@ class ChannelInflow final : public Analysis<2> {
     return q;
   }
 
-  void on_output(Solver<2>& s) override {
+  void on_output(const Solver<2>& s) override {
     if (!rows_.empty() && rows_.back()[0] == s.time()) return;
     std::size_t fluid = 0;
     for (const auto& x : s.particles().r) fluid += s.zone_of(x) == Zone::Fluid ? 1 : 0;
@@ -65,7 +65,7 @@ class ChannelInflow final : public Analysis<2> {
     ++n_avg_;
   }
 
-  AnalysisResult finish(Solver<2>& s, const std::filesystem::path& out) override {
+  AnalysisResult finish(const Solver<2>& s, const std::filesystem::path& out) override {
     AnalysisResult res;
     on_output(s);
     const double q = inflow_flux(s.time());

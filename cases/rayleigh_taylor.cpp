@@ -67,7 +67,7 @@ class RayleighTaylor final : public Analysis<2> {
     sigma_ = std::sqrt(atwood_ * k_ * g_ + nk2 * nk2) - nk2;
   }
 
-  void on_output(Solver<2>& s) override {
+  void on_output(const Solver<2>& s) override {
     const auto& ps = s.particles();
     const CellList<2> cl = cells(ps);  // one neighbour search for both measures
     const auto h = heights(ps, cl);
@@ -87,7 +87,7 @@ class RayleighTaylor final : public Analysis<2> {
     rows_.push_back(r);
   }
 
-  AnalysisResult finish(Solver<2>& s, const std::filesystem::path& out) override {
+  AnalysisResult finish(const Solver<2>& s, const std::filesystem::path& out) override {
     AnalysisResult res;
     if (rows_.empty() || rows_.back().t != s.time()) on_output(s);
     history_result(out, res);
