@@ -2,7 +2,7 @@
 // loop's events and never changes it.
 #pragma once
 
-#include "run.hpp"
+#include "run_options.hpp"
 
 #include "cases/scene.hpp"
 #include "io/config.hpp"

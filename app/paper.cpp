@@ -5,7 +5,7 @@
 #include "run.hpp"
 #include "sweep.hpp"
 
-#include "cases/analysis.hpp"
+#include "cases/analyses.hpp"
 #include "cases/scene.hpp"
 #include "cases/schema.hpp"
 #include "io/config.hpp"

@@ -13,7 +13,6 @@
 #include "cases/schema.hpp"
 #include "cli.hpp"
 #include "io/output.hpp"
-#include "run.hpp"
 
 namespace sph::app {
 namespace {

@@ -5,7 +5,7 @@
 #include "run_loop.hpp"
 #include "run_observers.hpp"
 
-#include "cases/analysis.hpp"
+#include "cases/analyses.hpp"
 #include "cases/scene.hpp"
 #include "cases/schema.hpp"
 #include "io/checkpoint.hpp"

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "cli.hpp"
+#include "run_options.hpp"
 
 #include <filesystem>
 #include <optional>
@@ -9,15 +10,6 @@
 #include <vector>
 
 namespace sph::app {
-
-struct RunOptions {
-  std::filesystem::path case_file;
-  std::optional<std::filesystem::path> out_dir;
-  std::vector<std::string> overrides;  // --set key=value
-  bool quiet = false;
-  bool render = true;                            // --no-render turns frames and charts off
-  std::optional<std::filesystem::path> restart;  // --restart checkpoint.h5: continue that run
-};
 
 int run(const RunOptions& options);
 int check(const RunOptions& options);

@@ -1,5 +1,5 @@
 // The analyses of the two-fluid and open-boundary scenes (paper sections 5.5 and 4.4), each in its
-// own file; make_analysis in analysis.cpp dispatches to them.
+// own file; make_analysis (analyses.cpp) dispatches to them.
 #pragma once
 
 #include "analysis.hpp"

@@ -24,7 +24,8 @@ add_library(sph_sim STATIC
   checks.cpp
   neighbourhood.cpp
   open_boundaries.cpp
-  pressure_scheme.cpp
+  pressure_schemes.cpp
+  equation_of_state.cpp
   solver.cpp
 )
 target_link_libraries(sph_sim PUBLIC sph_core sph_aux_mesh PRIVATE sph_warnings)

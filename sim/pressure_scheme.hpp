@@ -64,8 +64,4 @@ class PressureScheme {
   virtual long poisson_cg_iterations() const { return 0; }
 };
 
-// The scheme params.scheme names.
-template <int D>
-std::unique_ptr<PressureScheme<D>> make_pressure_scheme(const SchemeContext<D>& context);
-
 }  // namespace sph

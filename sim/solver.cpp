@@ -1,5 +1,7 @@
 #include "solver.hpp"
 
+#include "pressure_schemes.hpp"
+
 #include "sph_sums.hpp"
 #include "walls.hpp"
 

@@ -1,4 +1,4 @@
-#include "analysis.hpp"
+#include "analyses.hpp"
 
 #include "analysis_scenes.hpp"
 

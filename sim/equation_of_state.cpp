@@ -1,7 +1,4 @@
-#include "pressure_scheme.hpp"
-
 #include "equation_of_state.hpp"
-#include "mesh_corrections.hpp"
 
 #include <cmath>
 
@@ -24,17 +21,8 @@ void EquationOfState<D>::pressure_from_density() {
   }
 }
 
-template <int D>
-std::unique_ptr<PressureScheme<D>> make_pressure_scheme(const SchemeContext<D>& context) {
-  if (context.params.scheme == Scheme::Wcsph) return std::make_unique<EquationOfState<D>>(context);
-  return std::make_unique<MeshCorrections<D>>(context);
-}
-
 template class EquationOfState<1>;
 template class EquationOfState<2>;
 template class EquationOfState<3>;
-template std::unique_ptr<PressureScheme<1>> make_pressure_scheme(const SchemeContext<1>&);
-template std::unique_ptr<PressureScheme<2>> make_pressure_scheme(const SchemeContext<2>&);
-template std::unique_ptr<PressureScheme<3>> make_pressure_scheme(const SchemeContext<3>&);
 
 }  // namespace sph
