@@ -13,6 +13,7 @@
 #include <vtkRenderer.h>
 #include <vtkStringArray.h>
 #include <vtkTable.h>
+#include <vtkTextActor.h>
 #include <vtkTextProperty.h>
 
 #include <algorithm>
@@ -83,6 +84,33 @@ void nice_linear_axis(vtkAxis* a, Range r, int count) {
   a->SetCustomTickPositions(ticks);
   a->SetNotation(vtkAxis::FIXED_NOTATION);
   a->SetPrecision(tick_decimals(step));
+}
+
+// The log10 range r widened to the 1, 2, 5 x 10^k values around it (whole decades over more than
+// three decades), so that both ends carry a label and no curve runs into the frame.
+Range widened_log(Range r) {
+  const bool decades_only = r.hi - r.lo > 3.0;
+  auto marks = [&](int k) {
+    std::vector<double> out;
+    for (double m : {1.0, 2.0, 5.0}) {
+      if (!decades_only || m == 1.0) out.push_back(k + std::log10(m));
+    }
+    return out;
+  };
+  double lo = std::floor(r.lo), hi = std::ceil(r.hi);
+  for (double t : marks(static_cast<int>(std::floor(r.lo)))) {
+    if (t <= r.lo + 1e-9) lo = t;
+  }
+  for (int k = static_cast<int>(std::floor(r.hi)), found = 0; !found && k <= std::ceil(r.hi); ++k) {
+    for (double t : marks(k)) {
+      if (t >= r.hi - 1e-9) {
+        hi = t;
+        found = 1;
+        break;
+      }
+    }
+  }
+  return {lo, hi};
 }
 
 // A log axis drawn as a linear one over log10 of the data (the series are transformed when the
@@ -180,12 +208,21 @@ void write_chart(const ChartSpec& spec, const std::filesystem::path& png, Backen
     view->GetScene()->AddItem(chart);
 
     const int fs = std::max(10, spec.height / 45);
-    chart->SetTitle(spec.title);
-    style(chart->GetTitleProperties(), fs + 4, true);
-    // Room above the title and right of the last x label.
+    // The title in a band of its own above the chart: VTK's chart title sits a few pixels above
+    // the plot, touching the top tick label and the legend.
+    const float title_band = 2.6f * static_cast<float>(fs + 4);
+    vtkNew<vtkTextActor> title;
+    title->SetInput(spec.title.c_str());
+    style(title->GetTextProperty(), fs + 4, true);
+    title->GetTextProperty()->SetJustificationToCentered();
+    title->GetTextProperty()->SetVerticalJustificationToCentered();
+    title->GetPositionCoordinate()->SetCoordinateSystemToDisplay();
+    title->SetPosition(0.5 * spec.width, spec.height - 0.5 * title_band);
+    if (!spec.title.empty()) view->GetRenderer()->AddActor2D(title);
+    // Room right of the last x label.
     chart->SetAutoSize(false);
     chart->SetSize(vtkRectf(0.0f, 0.0f, static_cast<float>(spec.width) * 0.975f,
-                            static_cast<float>(spec.height) - std::max(8.0f, spec.height * 0.02f)));
+                            static_cast<float>(spec.height) - title_band));
     chart->SetShowLegend(true);
     if (spec.legend_position != "top-right" && spec.legend_position != "top-left" &&
         spec.legend_position != "bottom-right" && spec.legend_position != "bottom-left") {
@@ -200,6 +237,8 @@ void write_chart(const ChartSpec& spec, const std::filesystem::path& png, Backen
       xr = spec.x_range ? Range{spec.x_range->first, spec.x_range->second} : widened(xr, 8);
     if (!spec.log_y)
       yr = spec.y_range ? Range{spec.y_range->first, spec.y_range->second} : widened(yr, 6);
+    if (spec.log_x && !spec.x_range) xr = widened_log(xr);
+    if (spec.log_y && !spec.y_range) yr = widened_log(yr);
     const std::string where = legend_corner(spec, xr, yr);
     chart->GetLegend()->SetHorizontalAlignment(where.ends_with("left") ? vtkChartLegend::LEFT
                                                                        : vtkChartLegend::RIGHT);
@@ -274,7 +313,19 @@ void write_chart(const ChartSpec& spec, const std::filesystem::path& png, Backen
       table->AddColumn(xs);
       table->AddColumn(ys);
       tables.push_back(table);
-      const bool points_only = s.style == Series::Style::Points;
+      // A line needs two points (VTK reports an error for less): a series with fewer finite
+      // points is drawn as markers, one with none not at all.
+      std::size_t finite = 0;
+      for (std::size_t i = 0; i < s.x.size(); ++i) {
+        finite += std::isfinite(xs->GetValue(static_cast<vtkIdType>(i))) &&
+                  std::isfinite(ys->GetValue(static_cast<vtkIdType>(i)));
+      }
+      if (finite == 0) {
+        ++k;
+        continue;
+      }
+      const Series::Style style = finite < 2 ? Series::Style::Points : s.style;
+      const bool points_only = style == Series::Style::Points;
       vtkPlot* plot = chart->AddPlot(points_only ? vtkChart::POINTS : vtkChart::LINE);
       plot->SetInputData(table, 0, 1);
       plot->SetLabel(s.label);
@@ -283,7 +334,7 @@ void write_chart(const ChartSpec& spec, const std::filesystem::path& png, Backen
       plot->SetColor(c[0], c[1], c[2], 255);
       plot->SetWidth(points_only ? 1.5f : 2.5f);
       if (auto* pp = vtkPlotPoints::SafeDownCast(plot)) {
-        if (s.style == Series::Style::Line) {
+        if (style == Series::Style::Line) {
           pp->SetMarkerStyle(vtkPlotPoints::NONE);
         } else {
           pp->SetMarkerStyle(markers[(colour / 10 + colour) % 5]);
@@ -294,7 +345,9 @@ void write_chart(const ChartSpec& spec, const std::filesystem::path& png, Backen
     }
 
     ctx.make_current();
+    detail::clear_vtk_errors();
     view->GetRenderWindow()->Render();
+    detail::throw_on_vtk_error("chart '" + spec.title + "'");
     const Image image = capture(ctx.window());
     const PixelStats stats = pixel_stats(image);
     if (stats.all_black || is_blank(stats, 0.01)) {

@@ -8,11 +8,17 @@
 #include <vtkCallbackCommand.h>
 #include <vtkCommand.h>
 #include <vtkGenericOpenGLRenderWindow.h>
+#include <vtkLogger.h>
 #include <vtkNew.h>
+#include <vtkObjectFactory.h>
+#include <vtkOutputWindow.h>
 #include <vtkSmartPointer.h>
 
+#include <cctype>
 #include <cstdio>
 #include <cstring>
+#include <mutex>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -68,7 +74,80 @@ std::string egl_error_text(EGLint code) {
   return buf;
 }
 
+// VTK's errors since the last check, cleaned of file names, addresses and colour codes.
+struct VtkErrors {
+  std::mutex mutex;
+  std::vector<std::string> messages;
+
+  static VtkErrors& get() {
+    static VtkErrors errors;
+    return errors;
+  }
+  void add(const std::string& raw) {
+    // "ERROR: In /path/vtkContext2D.cxx, line 180\nvtkContext2D (0x55d1...): Attempted ...\n\n"
+    // becomes "vtkContext2D: Attempted ...".
+    static const std::regex location(R"(^\s*(ERROR|Warning|Generic Warning): In [^\n]*\n)");
+    static const std::regex address(R"( \(0x[0-9a-fA-F]+\))");
+    static const std::regex escape("\x1b\\[[0-9;]*m");
+    std::string text = std::regex_replace(raw, location, "");
+    text = std::regex_replace(text, address, "");
+    text = std::regex_replace(text, escape, "");
+    while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
+    if (text.empty()) return;
+    const std::lock_guard<std::mutex> lock(mutex);
+    // The logger and the output window both see an error of vtkErrorMacro: keep it once.
+    if (messages.empty() || messages.back() != text) messages.push_back(text);
+  }
+};
+
+// An output window that keeps errors and drops everything else, so nothing reaches stdout/stderr.
+class CapturingOutputWindow : public vtkOutputWindow {
+ public:
+  static CapturingOutputWindow* New();
+  vtkTypeMacro(CapturingOutputWindow, vtkOutputWindow) void DisplayText(const char* text) override {
+    if (text != nullptr && GetCurrentMessageType() == MESSAGE_TYPE_ERROR) {
+      VtkErrors::get().add(text);
+    }
+  }
+};
+vtkStandardNewMacro(CapturingOutputWindow)
+
+    void on_vtk_log(void*, const vtkLogger::Message& message) {
+  if (message.message != nullptr && message.verbosity <= vtkLogger::VERBOSITY_ERROR) {
+    VtkErrors::get().add(message.message);
+  }
+}
+
 }  // namespace
+
+void capture_vtk_messages() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    vtkNew<CapturingOutputWindow> window;
+    vtkOutputWindow::SetInstance(window);
+    // vtkLogger (loguru) prints errors to stderr with colour codes by itself: silence it and
+    // collect what it reports (vtkLog calls that bypass the output window included).
+    vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
+    vtkLogger::AddCallback("sph-render", &on_vtk_log, nullptr, vtkLogger::VERBOSITY_ERROR);
+  });
+}
+
+void clear_vtk_errors() {
+  VtkErrors& errors = VtkErrors::get();
+  const std::lock_guard<std::mutex> lock(errors.mutex);
+  errors.messages.clear();
+}
+
+void throw_on_vtk_error(std::string_view what) {
+  VtkErrors& errors = VtkErrors::get();
+  std::string text;
+  {
+    const std::lock_guard<std::mutex> lock(errors.mutex);
+    for (const std::string& m : errors.messages) text += (text.empty() ? "" : "; ") + m;
+    errors.messages.clear();
+  }
+  if (!text.empty()) throw RenderError("sph::render: " + std::string(what) + ": VTK: " + text);
+}
 
 const char* to_string(Backend backend) { return backend == Backend::OSMesa ? "OSMesa" : "EGL"; }
 
@@ -248,6 +327,7 @@ OffscreenContext::OffscreenContext(Backend backend, int width, int height)
     throw RenderError("sph::render: image size " + std::to_string(width) + "x" +
                       std::to_string(height) + " is outside 16..8192");
   }
+  capture_vtk_messages();
   check_link_setup(backend);
   Impl& m = *impl_;
   m.backend = backend;

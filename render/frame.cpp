@@ -785,7 +785,9 @@ struct FrameRenderer::Impl {
 
     auto t2 = Clock::now();
     ctx->make_current();
+    detail::clear_vtk_errors();
     ctx->window()->Render();
+    detail::throw_on_vtk_error("frame of step " + std::to_string(v.step));
     const Image image = capture(ctx->window());
     timings.render = seconds_since(t2);
     if (info.empty()) info = ctx->describe();

@@ -1,11 +1,18 @@
 // Rendering regression tests (OSMesa route): frames and charts against PNG baselines.
 #include <dlfcn.h>
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
 #include <numbers>
+#include <sstream>
 
 #include "fixtures.hpp"
 #include "render/field.hpp"
@@ -241,6 +248,145 @@ TEST(RenderChart, ProfilesWithPointsAndLogChart) {
   expect_not_blank(read_png(log_png), log_png.string());
   log.series[0].y[3] = -1.0;
   EXPECT_THROW(write_chart(log, output_dir() / "bad.png"), RenderError);
+}
+
+// Runs f with file descriptor 2 sent to a file of its own; returns what was written to it.
+std::string stderr_of(const std::string& name, const std::function<void()>& f) {
+  const fs::path file = output_dir() / (name + ".stderr.txt");
+  std::fflush(stderr);
+  std::cerr.flush();
+  const int saved = ::dup(2);
+  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  EXPECT_GE(fd, 0);
+  ::dup2(fd, 2);
+  ::close(fd);
+  std::string failure;
+  try {
+    f();
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  std::fflush(stderr);
+  std::cerr.flush();
+  ::dup2(saved, 2);
+  ::close(saved);
+  EXPECT_EQ(failure, "") << name;
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// VTK reports an error for a line of fewer than 2 points and prints it with colour codes: a
+// one-point series is drawn as a marker, an empty one not at all, and nothing reaches stderr.
+TEST(RenderChart, OnePointSeriesWritesNothingToStderr) {
+  ChartSpec spec;
+  spec.title = "one point";
+  spec.x_label = "t";
+  spec.y_label = "y";
+  Series one;
+  one.label = "one point";
+  one.x = {0.5};
+  one.y = {2.0};
+  Series none;
+  none.label = "no point";
+  Series nan_line;
+  nan_line.label = "NaN but one";
+  nan_line.x = {0.0, 1.0, 2.0};
+  nan_line.y = {NAN, 1.0, NAN};
+  Series line;
+  line.label = "line";
+  line.x = {0.0, 1.0};
+  line.y = {1.0, 3.0};
+  spec.series = {one, none, nan_line, line};
+  const fs::path png = output_dir() / "chart_one_point.png";
+  const std::string err = stderr_of("chart_one_point", [&] { write_chart(spec, png); });
+  EXPECT_EQ(err, "") << "VTK printed to stderr";
+  expect_not_blank(read_png(png), png.string());
+  // One-point series alone, in a log chart.
+  spec.series = {one};
+  spec.log_y = true;
+  const std::string err_log = stderr_of("chart_one_point_log", [&] { write_chart(spec, png); });
+  EXPECT_EQ(err_log, "");
+}
+
+// Layout: the title in a band of its own (clear of the top tick label and the legend); a log axis
+// ends on labelled 1-2-5 values; a curve beyond a given axis range is clipped at the frame.
+TEST(RenderChart, TitleClearOfPlotAndLogRangeOnLabelledValues) {
+  ChartSpec spec;
+  spec.title = "Rayleigh-Taylor: interface amplitude";
+  spec.x_label = "time";
+  spec.y_label = "amplitude";
+  spec.log_y = true;
+  Series theory, sph;
+  theory.label = "linear theory";
+  sph.label = "SPH amplitude";
+  for (int k = 0; k <= 50; ++k) {
+    const double t = 0.1 * k;
+    sph.x.push_back(t);
+    sph.y.push_back(0.05 + 0.3 * std::tanh(0.3 * t * t));
+    if (0.05 * std::cosh(1.26 * t) < 0.5) {
+      theory.x.push_back(t);
+      theory.y.push_back(0.05 * std::cosh(1.26 * t));
+    }
+  }
+  spec.series = {theory, sph};
+  spec.legend_position = "bottom-right";
+  const fs::path png = output_dir() / "chart_log_amplitude.png";
+  write_chart(spec, png);
+  check_baseline(png, "chart_log_amplitude");
+
+  // The range chosen from the measured series: the theory line is clipped at the top.
+  spec.y_range = std::make_pair(0.04, 0.5);
+  spec.series[0].x.push_back(3.0);
+  spec.series[0].y.push_back(2.0);
+  spec.title = "clipped at a given range";
+  const fs::path clipped = output_dir() / "chart_log_clipped.png";
+  write_chart(spec, clipped);
+  check_baseline(clipped, "chart_log_clipped");
+
+  ChartSpec mix;
+  mix.title = "Rayleigh-Taylor: particles surrounded by the other fluid";
+  mix.x_label = "time";
+  mix.y_label = "fraction of particles";
+  Series m;
+  m.label = "mixing fraction";
+  for (int k = 0; k <= 50; ++k) {
+    m.x.push_back(0.1 * k);
+    m.y.push_back(k < 15 ? 0.0 : 0.0125 * std::floor(0.8 * (k - 15) / 2.0) / 8.0);
+  }
+  mix.series = {m};
+  const fs::path mix_png = output_dir() / "chart_mixing.png";
+  write_chart(mix, mix_png);
+  check_baseline(mix_png, "chart_mixing");
+}
+
+// What a channel's mass-balance chart needs: the flux rates in and out (noisy, crossing) against
+// the expected rho0 Q (a two-point line), and the mass held in the channel (in - out) on its own.
+TEST(RenderChart, MassFluxRatesAndBalance) {
+  ChartSpec spec;
+  spec.title = "Mass flux through the inlet and the outlet";
+  spec.x_label = "time";
+  spec.y_label = "mass flux rate";
+  Series in, out, expected;
+  in.label = "in";
+  out.label = "out";
+  expected.label = "rho0 Q (expected)";
+  for (int k = 1; k <= 40; ++k) {
+    const double t = 0.25 * k;
+    in.x.push_back(t);
+    in.y.push_back(1.0 + 0.01 * jitter(static_cast<std::uint64_t>(k)));
+    out.x.push_back(t);
+    out.y.push_back(1.0 - std::exp(-t) + 0.03 * jitter(static_cast<std::uint64_t>(100 + k)));
+  }
+  expected.x = {0.0, 10.0};
+  expected.y = {1.0, 1.0};
+  expected.color_index = 7;           // grey
+  spec.series = {expected, in, out};  // the reference under the data
+  spec.legend_position = "bottom-right";
+  const fs::path png = output_dir() / "chart_flux_rate.png";
+  write_chart(spec, png);
+  check_baseline(png, "chart_flux_rate");
 }
 
 // The grid fields behind glyphs, streamlines and psi.
