@@ -62,6 +62,75 @@ constexpr double kMarginLeft = 0.10, kMarginRight = 0.025, kMarginBottom = 0.085
 
 const double kWhite[3] = {1.0, 1.0, 1.0};
 
+// The frame in pixels: the title band on top, the scalar-bar pane on the right, the scene on the
+// left with margins (for the axes) around the area the shown box is fitted into. Bands and margins
+// are those of the requested size; the image itself follows the shown box's aspect ratio: a box
+// wider than the requested image (height / width below H / W) keeps the width and gets that
+// fraction of the area's height (a 4 x 1 channel in a square request: a quarter), a taller one
+// keeps the height and gets that fraction of the area's width. A square box in a square image
+// keeps the requested size.
+struct Layout {
+  int width = 0, height = 0;                                // the image
+  double title = 0.0, bar = 0.0;                            // title band height, bar pane width
+  double left = 0.0, right = 0.0, bottom = 0.0, top = 0.0;  // margins around the area
+  double scene_w() const { return width - bar; }
+  double scene_h() const { return height - title; }
+  double area_w() const { return scene_w() - left - right; }
+  double area_h() const { return scene_h() - bottom - top; }
+};
+
+Layout fit_layout(int w, int h, const Vec<2>& shown) {
+  Layout out;
+  out.title = kTitleBand * h;
+  out.bar = kBarBand * w;
+  const double pw = w - out.bar, ph = h - out.title;
+  out.left = kMarginLeft * pw, out.right = kMarginRight * pw;
+  out.bottom = kMarginBottom * ph, out.top = kMarginTop * ph;
+  const double aw = pw - out.left - out.right, ah = ph - out.bottom - out.top;
+  const double aspect = shown.y() / shown.x();  // height over width
+  double width = w, height = h;
+  if (const double rh = aspect * w / h; rh < 1.0) {
+    height = h - ah * (1.0 - rh);
+  } else if (const double rw = 1.0 / rh; rw < 1.0) {
+    width = w - aw * (1.0 - rw);
+  }
+  out.width = std::max(16, static_cast<int>(std::lround(width)));
+  out.height = std::max(16, static_cast<int>(std::lround(height)));
+  return out;
+}
+
+// The box a frame shows: the domain and, beyond a face, the particles of an open boundary's zone
+// (inlet or outlet) with half a spacing for their discs. Particles less than half a spacing
+// outside do not count (round-off at a wall), nor beyond a tenth of the longest side (strays).
+Box<2> shown_box(const ParticleView<2>& v, double spacing) {
+  const Box<2>& d = v.domain;
+  const double limit = 0.1 * d.extent().maxCoeff();
+  Vec<2> below = Vec<2>::Zero(), above = Vec<2>::Zero();
+  for (const Vec<2>& r : v.r) {
+    for (int k = 0; k < 2; ++k) {
+      if (!std::isfinite(r[k])) continue;
+      if (d.lo[k] - r[k] <= limit) below[k] = std::max(below[k], d.lo[k] - r[k]);
+      if (r[k] - d.hi[k] <= limit) above[k] = std::max(above[k], r[k] - d.hi[k]);
+    }
+  }
+  Box<2> out = d;
+  for (int k = 0; k < 2; ++k) {
+    if (below[k] > 0.5 * spacing) out.lo[k] -= below[k] + 0.5 * spacing;
+    if (above[k] > 0.5 * spacing) out.hi[k] += above[k] + 0.5 * spacing;
+  }
+  return out;
+}
+
+// Labels for an axis over [lo, hi]: at round steps when both ends are multiples of one (0 .. 4 by
+// 1, 0 .. 1 by 0.2), else 6 labels.
+int axis_labels(double lo, double hi) {
+  const double step = nice_step(hi - lo, 5);
+  const double a = lo / step, b = hi / step;
+  const bool round = std::abs(a - std::round(a)) < 1e-6 && std::abs(b - std::round(b)) < 1e-6;
+  const int n = static_cast<int>(std::lround(b - a)) + 1;
+  return round && n >= 3 && n <= 11 ? n : 6;
+}
+
 std::string format_number(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.4g", v);
@@ -124,6 +193,8 @@ vtkSmartPointer<vtkPolyData> flat_arrow() {
 struct FrameRenderer::Impl {
   FrameOptions opt;
   std::unique_ptr<detail::OffscreenContext> ctx;
+  Layout layout;                                   // fixed by the first frame
+  std::optional<std::pair<Box<2>, Box<2>>> shown;  // a domain and the box shown for it
   vtkNew<vtkRenderer> scene, title_pane, bar_pane;
   vtkNew<vtkTextActor> title;
   vtkNew<vtkScalarBarActor> bar;
@@ -142,15 +213,16 @@ struct FrameRenderer::Impl {
                         opt.color_by + "'");
     }
     if (!opt.colormap.empty() && opt.color_by != "phase") detail::sample(opt.colormap, 0.0);
-    ctx = std::make_unique<detail::OffscreenContext>(opt.backend, opt.width, opt.height);
-    vtkGenericOpenGLRenderWindow* win = ctx->window();
-    scene->SetViewport(0.0, 0.0, 1.0 - kBarBand, 1.0 - kTitleBand);
-    title_pane->SetViewport(0.0, 1.0 - kTitleBand, 1.0, 1.0);
-    bar_pane->SetViewport(1.0 - kBarBand, 0.0, 1.0, 1.0 - kTitleBand);
+    if (opt.width < 16 || opt.height < 16 || opt.width > 8192 || opt.height > 8192) {
+      throw RenderError("sph::render: image size " + std::to_string(opt.width) + "x" +
+                        std::to_string(opt.height) + " is outside 16..8192");
+    }
+    // The context is made with the first frame, whose domain decides the image size; a wrong
+    // link setup is reported here already.
+    detail::check_link_setup(opt.backend);
     for (vtkRenderer* r : {scene.Get(), title_pane.Get(), bar_pane.Get()}) {
       r->SetBackground(kWhite[0], kWhite[1], kWhite[2]);
       r->UseFXAAOff();
-      win->AddRenderer(r);
     }
     scene->GetActiveCamera()->ParallelProjectionOn();
 
@@ -187,16 +259,28 @@ struct FrameRenderer::Impl {
     bar_pane->AddActor2D(bar);
   }
 
-  // Camera: the domain fills the scene viewport inside the margins, square pixels.
+  // The context, sized by the layout of the first frame's shown box.
+  void make_context(const Box<2>& box) {
+    layout = fit_layout(opt.width, opt.height, box.extent());
+    ctx = std::make_unique<detail::OffscreenContext>(opt.backend, layout.width, layout.height);
+    const double sx = layout.scene_w() / layout.width, sy = layout.scene_h() / layout.height;
+    scene->SetViewport(0.0, 0.0, sx, sy);
+    title_pane->SetViewport(0.0, sy, 1.0, 1.0);
+    bar_pane->SetViewport(sx, 0.0, 1.0, sy);
+    for (vtkRenderer* r : {scene.Get(), title_pane.Get(), bar_pane.Get()}) {
+      ctx->window()->AddRenderer(r);
+    }
+  }
+
+  // Camera: the shown box fills the area inside the margins, square pixels.
   double place_camera(const Box<2>& domain) {
-    const double pw = (1.0 - kBarBand) * opt.width, ph = (1.0 - kTitleBand) * opt.height;
-    const double aw = pw * (1.0 - kMarginLeft - kMarginRight);
-    const double ah = ph * (1.0 - kMarginBottom - kMarginTop);
+    const double pw = layout.scene_w(), ph = layout.scene_h();
+    const double aw = layout.area_w(), ah = layout.area_h();
     const Vec<2> e = domain.extent();
     const double world_per_px = std::max(e.x() / aw, e.y() / ah);
     const Vec<2> centre = 0.5 * (domain.lo + domain.hi);
-    const double cxp = pw * (kMarginLeft + 0.5 * (1.0 - kMarginLeft - kMarginRight));
-    const double cyp = ph * (kMarginBottom + 0.5 * (1.0 - kMarginBottom - kMarginTop));
+    const double cxp = layout.left + 0.5 * aw;
+    const double cyp = layout.bottom + 0.5 * ah;
     const double fx = centre.x() - (cxp - 0.5 * pw) * world_per_px;
     const double fy = centre.y() - (cyp - 0.5 * ph) * world_per_px;
     const double l = std::max(e.x(), e.y());
@@ -209,7 +293,9 @@ struct FrameRenderer::Impl {
     return world_per_px;
   }
 
-  void add_axes(const Box<2>& domain, double world_per_px) {
+  // Axes over the domain's extent, along the shown box's lower and left sides (left of an inlet
+  // zone's particles, not over them).
+  void add_axes(const Box<2>& domain, const Box<2>& box) {
     const int fs = std::max(8, static_cast<int>(0.018 * opt.height));
     auto make = [&](double x1, double y1, double x2, double y2, double r1, double r2,
                     const char* name) {
@@ -219,7 +305,7 @@ struct FrameRenderer::Impl {
       axis->GetPosition2Coordinate()->SetCoordinateSystemToWorld();
       axis->GetPosition2Coordinate()->SetValue(x2, y2, 0.0);
       axis->SetRange(r1, r2);
-      axis->SetNumberOfLabels(6);
+      axis->SetNumberOfLabels(axis_labels(std::min(r1, r2), std::max(r1, r2)));
       axis->AdjustLabelsOff();
       axis->SetLabelFormat("%g");
       axis->SetTitle(name);
@@ -234,12 +320,9 @@ struct FrameRenderer::Impl {
       axis->GetProperty()->SetLineWidth(1.0f);
       scene->AddActor2D(axis);
     };
-    (void)world_per_px;
-    make(domain.lo.x(), domain.lo.y(), domain.hi.x(), domain.lo.y(), domain.lo.x(), domain.hi.x(),
-         "x");
+    make(domain.lo.x(), box.lo.y(), domain.hi.x(), box.lo.y(), domain.lo.x(), domain.hi.x(), "x");
     // Drawn top to bottom so that ticks and labels fall outside the domain, on the left.
-    make(domain.lo.x(), domain.hi.y(), domain.lo.x(), domain.lo.y(), domain.hi.y(), domain.lo.y(),
-         "y");
+    make(box.lo.x(), domain.hi.y(), box.lo.x(), domain.lo.y(), domain.hi.y(), domain.lo.y(), "y");
   }
 
   void add_outline(const Box<2>& d, double z) {
@@ -297,8 +380,8 @@ struct FrameRenderer::Impl {
   // With `interp` (contours or streamlines drawn over the particles), the discs overlap and the
   // same quantity interpolated onto `grid` is laid under them, so that no white gaps between
   // particles compete with the lines.
-  void add_particles(const ParticleView<2>& v, double spacing, double world_per_px,
-                     const ParticleInterpolator* interp, const Grid2& grid) {
+  void add_particles(const ParticleView<2>& v, const Box<2>& box, double spacing,
+                     double world_per_px, const ParticleInterpolator* interp, const Grid2& grid) {
     const std::size_t n = v.size();
     vtkNew<vtkPoints> pts;
     pts->SetDataTypeToDouble();
@@ -391,8 +474,7 @@ struct FrameRenderer::Impl {
         "  if (dot(offsetVCVSOutput.xy, offsetVCVSOutput.xy) > 1.0) { discard; }\n");
     mapper->SetTriangleScale(1.05f);
     // Splats larger than the spacing would spill over the walls: mask a band outside the box.
-    if (scale > 1.0)
-      add_mask(v.domain, 0.5 * scale * spacing, 0.001 * v.domain.extent().maxCoeff());
+    if (scale > 1.0) add_mask(box, 0.5 * scale * spacing, 0.001 * v.domain.extent().maxCoeff());
     vtkNew<vtkActor> actor;
     actor->SetMapper(mapper);
     actor->GetProperty()->SetAmbient(1.0);
@@ -673,9 +755,16 @@ struct FrameRenderer::Impl {
 
   // The reference arrow (length_px pixels for |u| = speed) and its label, in the scalar-bar pane.
   void add_arrow_key(double speed, double length_px) {
-    const double pane_w = kBarBand * opt.width, pane_h = (1.0 - kTitleBand) * opt.height;
+    const double pane_w = layout.bar, pane_h = layout.scene_h();
     const double len = std::min(length_px, 0.8 * pane_w);
-    const double x0 = 0.10 * pane_w, y0 = 0.105 * pane_h;
+    const double fs = std::max(8, static_cast<int>(0.018 * opt.height));
+    // In a low frame (a wide domain) the key and the bar keep the room their text needs.
+    const double x0 = 0.10 * pane_w, y0 = std::max(0.105 * pane_h, 2.2 * fs + 0.2 * len);
+    const double label_y = std::min(y0 - 0.025 * pane_h, y0 - 0.2 * len - 0.3 * fs);
+    const double bar_bottom = std::max(0.17, (y0 + 0.2 * len + 0.8 * fs) / pane_h);
+    const double bar_top = std::min(0.86, 0.905 - 1.1 * fs / pane_h);  // below the bar's title
+    bar->SetPosition(0.10, bar_bottom);
+    bar->SetPosition2(0.84, bar_top - bar_bottom);
     const auto shape = flat_arrow();
     for (bool fill : {false, true}) {
       vtkNew<vtkPoints> pts;
@@ -705,7 +794,7 @@ struct FrameRenderer::Impl {
     style_text(label->GetTextProperty(), std::max(8, static_cast<int>(0.018 * opt.height)));
     label->GetTextProperty()->SetVerticalJustificationToTop();
     label->GetPositionCoordinate()->SetCoordinateSystemToViewport();
-    label->SetPosition(x0, y0 - 0.025 * pane_h);
+    label->SetPosition(x0, label_y);
     bar_pane->AddViewProp(label);
     legend.emplace_back(label);
   }
@@ -733,7 +822,12 @@ struct FrameRenderer::Impl {
     const bool key = opt.glyphs && v.size() > 0;
     bar->SetPosition(0.10, key ? 0.17 : 0.10);
     bar->SetPosition2(0.84, key ? 0.69 : 0.76);
-    const double world_per_px = place_camera(d);
+    if (!shown || shown->first.lo != d.lo || shown->first.hi != d.hi) {
+      shown.emplace(d, shown_box(v, spacing));
+    }
+    const Box<2>& box = shown->second;
+    if (!ctx) make_context(box);
+    const double world_per_px = place_camera(box);
 
     const bool need_grid = (opt.streamlines || opt.stream_function) && v.size() > 0;
     std::optional<ParticleInterpolator> interp;
@@ -753,9 +847,9 @@ struct FrameRenderer::Impl {
     }
 
     if (opt.particles && v.size() > 0) {
-      add_particles(v, spacing, world_per_px, need_grid ? &*interp : nullptr, grid);
+      add_particles(v, box, spacing, world_per_px, need_grid ? &*interp : nullptr, grid);
     }
-    if (opt.axes) add_axes(d, world_per_px);
+    if (opt.axes) add_axes(d, box);
     add_outline(d, 0.02 * l);
     if (!opt.particles || v.size() == 0) bar->SetVisibility(false);
 
@@ -813,12 +907,11 @@ struct FrameRenderer::Impl {
     if (expect_scene) {
       // The domain area alone (inside the margins of the scene viewport) must show particles.
       Image crop;
-      const int x0 = static_cast<int>(opt.width * (1.0 - kBarBand) * (kMarginLeft + 0.02));
-      const int x1 = static_cast<int>(opt.width * (1.0 - kBarBand) * (1.0 - kMarginRight - 0.02));
-      const int y0 =
-          static_cast<int>(opt.height * (kTitleBand + (1.0 - kTitleBand) * (kMarginTop + 0.02)));
-      const int y1 =
-          static_cast<int>(opt.height * (1.0 - (1.0 - kTitleBand) * (kMarginBottom + 0.02)));
+      const Layout& l = layout;
+      const int x0 = static_cast<int>(l.left + 0.02 * l.scene_w());
+      const int x1 = static_cast<int>(l.scene_w() - l.right - 0.02 * l.scene_w());
+      const int y0 = static_cast<int>(l.title + l.top + 0.02 * l.scene_h());
+      const int y1 = static_cast<int>(l.height - l.bottom - 0.02 * l.scene_h());
       crop.width = std::max(1, x1 - x0);
       crop.height = std::max(1, y1 - y0);
       crop.rgb.reserve(static_cast<std::size_t>(crop.width) * crop.height * 3);

@@ -92,4 +92,25 @@ inline Particles<2> cavity_like(int n = 60, double amplitude = 0.1) {
   return ps;
 }
 
+// A 4 x 1 channel (walls at y = 0 and 1) with an inlet zone left of x = 0 and an outlet zone right
+// of x = 4, each `zone` wide: a plug u = 1 entering and developing into Poiseuille's parabola
+// 6 y (1 - y) within about one height; the pressure falls along the channel.
+inline Particles<2> channel(int across = 24, double zone = 0.08) {
+  Particles<2> ps;
+  const double dx = 1.0 / across;
+  const int along = static_cast<int>(std::lround((4.0 + 2.0 * zone) / dx));
+  for (int j = 0; j < across; ++j) {
+    for (int i = 0; i < along; ++i) {
+      const std::uint64_t k = static_cast<std::uint64_t>(j) * along + i;
+      const double x = -zone + (i + 0.5 + 0.15 * jitter(2 * k)) * dx;
+      const double y = (j + 0.5 + 0.15 * jitter(2 * k + 1)) * dx;
+      const double w = x < 0.0 ? 0.0 : 1.0 - std::exp(-x / 0.4);
+      const Vec<2> u((1.0 - w) + w * 6.0 * y * (1.0 - y), 0.0);
+      ps.push_back(Vec<2>(x, y), u, dx * dx, 1.0, 0, static_cast<std::int64_t>(k));
+      ps.p.back() = 1.2 * (4.0 - x);
+    }
+  }
+  return ps;
+}
+
 }  // namespace sph::render::testing

@@ -98,6 +98,51 @@ TEST(RenderFrame, CavityStreamFunctionByDensity) {
   check_baseline(png, "cavity_psi");
 }
 
+// A 4 x 1 channel with inlet and outlet zones: the image keeps the requested width and is as high
+// as the domain needs (no blank half), the y axis left of the inlet zone's particles.
+TEST(RenderFrame, ChannelFitsTheDomainsAspectRatio) {
+  FrameOptions o = base_options("speed", "channel");
+  const fs::path png = output_dir() / "channel_speed.png";
+  FrameRenderer renderer(o);
+  renderer.render(make_view(channel(), 1.0, 500, Box<2>{Vec<2>(0.0, 0.0), Vec<2>(4.0, 1.0)}), png);
+  const Image image = read_png(png);
+  EXPECT_EQ(image.width, kSize);
+  EXPECT_LT(image.height, kSize / 2);
+  check_baseline(png, "channel_speed");
+}
+
+// A renderer reused for a later frame draws what a fresh one draws (the channel's frames of one
+// run: zone particles must not keep an earlier frame's look).
+TEST(RenderFrame, ReusedRendererDrawsLikeAFreshOne) {
+  const Box<2> box{Vec<2>(0.0, 0.0), Vec<2>(4.0, 1.0)};
+  Particles<2> first = channel();
+  for (auto& u : first.u) u = Vec<2>::Zero();
+  const Particles<2> later = channel();
+  const fs::path dir = output_dir() / "reuse";
+  fs::create_directories(dir);
+  const FrameOptions o = base_options("speed", "channel");
+  FrameRenderer reused(o);
+  reused.render(make_view(first, 0.0, 0, box), dir / "first.png");
+  reused.render(make_view(later, 1.0, 500, box), dir / "reused.png");
+  FrameRenderer(o).render(make_view(later, 1.0, 500, box), dir / "fresh.png");
+  const Difference d = compare(read_png(dir / "reused.png"), read_png(dir / "fresh.png"));
+  EXPECT_EQ(d.max_channel, 0) << describe(d);
+}
+
+// A tall domain keeps the requested height and gets a narrower image.
+TEST(RenderFrame, TallDomainKeepsTheHeight) {
+  Particles<2> ps = shear_flow(30);
+  for (auto& r : ps.r) r.y() *= 2.0;
+  FrameOptions o = base_options("speed", "tall");
+  o.width = o.height = 256;
+  const fs::path png = output_dir() / "tall_speed.png";
+  FrameRenderer(o).render(make_view(ps, 0.0, 0, Box<2>{Vec<2>(0.0, 0.0), Vec<2>(1.0, 2.0)}), png);
+  const Image image = read_png(png);
+  EXPECT_EQ(image.height, 256);
+  EXPECT_LT(image.width, 220);
+  expect_not_blank(image, png.string());
+}
+
 // The metric must catch real changes: another colour map, and a missing glyph layer.
 TEST(RenderCompare, DifferentColourMapFails) {
   if (refreshing()) GTEST_SKIP() << "baselines are being refreshed";
