@@ -70,6 +70,23 @@ void fill_continuous(vtkLookupTable* lut, const std::string& name, double lo, do
   lut->SetUseAboveRangeColor(false);
 }
 
+std::pair<double, double> uniform_field_range(const std::string& by, double lo, double hi, double u,
+                                              double rho, double l) {
+  if (!(u > 0.0)) u = 1.0;
+  if (!(rho > 0.0)) rho = 1.0;
+  const double c = 0.5 * (lo + hi);
+  double scale = 1.0;
+  if (by == "speed") scale = u;
+  if (by == "pressure") scale = rho * u * u;
+  if (by == "density") scale = c != 0.0 ? 0.01 * std::abs(c) : 1.0;
+  if (by == "vorticity") scale = l > 0.0 ? u / l : u;
+  const double size = std::max({std::abs(lo), std::abs(hi), scale});
+  if (!(hi - lo <= 1e-9 * size)) return {lo, hi};
+  if (by == "speed") return {0.0, scale};
+  const double centre = std::abs(c) < 1e-9 * scale || by == "vorticity" ? 0.0 : c;
+  return {centre - scale, centre + scale};
+}
+
 void fill_phases(vtkLookupTable* lut, int count, const std::string& name) {
   // Tableau-like categorical colours; phase 0 blue, phase 1 orange.
   static const Rgb palette[] = {hex(0x2F6DB5), hex(0xF08A24), hex(0x3A9A48),

@@ -76,12 +76,31 @@ std::vector<double> ParticleInterpolator::scalar(const Grid2& grid, std::span<co
   for (int gj = 0; gj < grid.ny; ++gj) {
     for (int gi = 0; gi < grid.nx; ++gi) {
       double sum = 0.0;
-      const double wsum =
-          gather(grid.node(gi, gj), [&](int b, double w) { sum += w * values[b]; });
+      const double wsum = gather(grid.node(gi, gj), [&](int b, double w) { sum += w * values[b]; });
       if (wsum > 0.0) out[gi + static_cast<std::size_t>(grid.nx) * gj] = sum / wsum;
     }
   }
   return out;
+}
+
+std::vector<double> vorticity(const Grid2& g, const std::vector<Vec<2>>& vel) {
+  if (vel.size() != g.size() || g.nx < 3 || g.ny < 3) {
+    throw std::invalid_argument("vorticity: velocity does not match the grid");
+  }
+  auto at = [&](int i, int j) -> const Vec<2>& {
+    return vel[i + static_cast<std::size_t>(g.nx) * j];
+  };
+  std::vector<double> omega(g.size());
+  for (int j = 0; j < g.ny; ++j) {
+    const int jm = std::max(j - 1, 0), jp = std::min(j + 1, g.ny - 1);
+    for (int i = 0; i < g.nx; ++i) {
+      const int im = std::max(i - 1, 0), ip = std::min(i + 1, g.nx - 1);
+      const double dvdx = (at(ip, j).y() - at(im, j).y()) / ((ip - im) * g.dx);
+      const double dudy = (at(i, jp).x() - at(i, jm).x()) / ((jp - jm) * g.dy);
+      omega[i + static_cast<std::size_t>(g.nx) * j] = dvdx - dudy;
+    }
+  }
+  return omega;
 }
 
 std::vector<double> StreamFunctionSolver::solve(const Grid2& g, const std::vector<Vec<2>>& vel) {
@@ -113,15 +132,11 @@ std::vector<double> StreamFunctionSolver::solve(const Grid2& g, const std::vecto
     }
     nx_ = g.nx, ny_ = g.ny, dx_ = g.dx, dy_ = g.dy;
   }
-  auto at = [&](int i, int j) -> const Vec<2>& {
-    return vel[i + static_cast<std::size_t>(g.nx) * j];
-  };
+  const std::vector<double> w = vorticity(g, vel);
   Eigen::VectorXd omega(mx * my);
   for (int j = 1; j <= my; ++j) {
     for (int i = 1; i <= mx; ++i) {
-      const double dvdx = (at(i + 1, j).y() - at(i - 1, j).y()) / (2.0 * g.dx);
-      const double dudy = (at(i, j + 1).x() - at(i, j - 1).x()) / (2.0 * g.dy);
-      omega[unknown(i, j)] = dvdx - dudy;  // -lap psi = omega
+      omega[unknown(i, j)] = w[i + static_cast<std::size_t>(g.nx) * j];  // -lap psi = omega
     }
   }
   const Eigen::VectorXd x = factor_->solve(omega);

@@ -70,6 +70,10 @@ class ParticleInterpolator {
   CellList<2> cells_;
 };
 
+// Vorticity omega = dv/dx - du/dy at every node of the grid: central differences inside,
+// one-sided ones on the boundary nodes.
+std::vector<double> vorticity(const Grid2& grid, const std::vector<Vec<2>>& velocity);
+
 // Stream function psi with u = d psi/dy, v = -d psi/dx on a closed box: solves
 //   lap psi = -omega,  omega = dv/dx - du/dy (central differences),  psi = 0 on the boundary nodes
 // with a sparse Cholesky factorisation that is kept while the grid does not change.

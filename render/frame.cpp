@@ -37,6 +37,7 @@
 #include <limits>
 #include <optional>
 #include <set>
+#include <tuple>
 
 #include "render/colormap.hpp"
 #include "render/context.hpp"
@@ -119,6 +120,18 @@ Box<2> shown_box(const ParticleView<2>& v, double spacing) {
     if (above[k] > 0.5 * spacing) out.hi[k] += above[k] + 0.5 * spacing;
   }
   return out;
+}
+
+// Bilinear interpolation of a node field of the grid at x (clamped to the grid).
+double sample(const Grid2& g, const std::vector<double>& f, const Vec<2>& x) {
+  const double fx = std::clamp((x.x() - g.origin.x()) / g.dx, 0.0, g.nx - 1.0);
+  const double fy = std::clamp((x.y() - g.origin.y()) / g.dy, 0.0, g.ny - 1.0);
+  const int i = std::min(static_cast<int>(fx), g.nx - 2);
+  const int j = std::min(static_cast<int>(fy), g.ny - 2);
+  const double a = fx - i, b = fy - j;
+  auto at = [&](int ii, int jj) { return f[ii + static_cast<std::size_t>(g.nx) * jj]; };
+  return (1 - a) * (1 - b) * at(i, j) + a * (1 - b) * at(i + 1, j) + (1 - a) * b * at(i, j + 1) +
+         a * b * at(i + 1, j + 1);
 }
 
 // Labels for an axis over [lo, hi]: at round steps when both ends are multiples of one (0 .. 4 by
@@ -208,9 +221,10 @@ struct FrameRenderer::Impl {
 
   explicit Impl(const FrameOptions& o) : opt(o) {
     if (opt.color_by != "speed" && opt.color_by != "pressure" && opt.color_by != "density" &&
-        opt.color_by != "phase") {
-      throw RenderError("sph::render: color_by must be speed, pressure, density or phase, not '" +
-                        opt.color_by + "'");
+        opt.color_by != "vorticity" && opt.color_by != "phase") {
+      throw RenderError(
+          "sph::render: color_by must be speed, pressure, density, vorticity or phase, not '" +
+          opt.color_by + "'");
     }
     if (!opt.colormap.empty() && opt.color_by != "phase") detail::sample(opt.colormap, 0.0);
     if (opt.width < 16 || opt.height < 16 || opt.width > 8192 || opt.height > 8192) {
@@ -380,8 +394,10 @@ struct FrameRenderer::Impl {
   // With `interp` (contours or streamlines drawn over the particles), the discs overlap and the
   // same quantity interpolated onto `grid` is laid under them, so that no white gaps between
   // particles compete with the lines.
+  // `omega`: the vorticity on `grid` (color_by = vorticity).
   void add_particles(const ParticleView<2>& v, const Box<2>& box, double spacing,
-                     double world_per_px, const ParticleInterpolator* interp, const Grid2& grid) {
+                     double world_per_px, const ParticleInterpolator* interp, const Grid2& grid,
+                     const std::vector<double>& omega) {
     const std::size_t n = v.size();
     vtkNew<vtkPoints> pts;
     pts->SetDataTypeToDouble();
@@ -418,11 +434,38 @@ struct FrameRenderer::Impl {
         if (by == "speed") s = v.u[b].norm();
         if (by == "pressure") s = v.p.size() == n ? v.p[b] : 0.0;
         if (by == "density") s = v.rho.size() == n ? v.rho[b] : 0.0;
+        if (by == "vorticity") s = sample(grid, omega, v.r[b]);
         a->SetValue(static_cast<vtkIdType>(b), s);
         if (std::isfinite(s)) lo = std::min(lo, s), hi = std::max(hi, s);
       }
       if (by == "speed") lo = 0.0;
       if (!(lo <= hi)) lo = 0.0, hi = 1.0;
+      // Vorticity: a range symmetric about 0 (a diverging map), up to the 99th percentile of
+      // |omega| so that the singular corners of a lid-driven cavity do not wash the vortices out.
+      if (by == "vorticity") {
+        std::vector<double> mag;
+        mag.reserve(n);
+        for (vtkIdType b = 0; b < a->GetNumberOfValues(); ++b) {
+          if (std::isfinite(a->GetValue(b))) mag.push_back(std::abs(a->GetValue(b)));
+        }
+        double m = 0.0;
+        if (!mag.empty()) {
+          const auto at = mag.begin() + static_cast<std::ptrdiff_t>(0.99 * (mag.size() - 1));
+          std::nth_element(mag.begin(), at, mag.end());
+          m = *at;
+        }
+        lo = -m, hi = m;
+      }
+      {
+        double rho = 0.0;
+        for (double r : v.rho) rho += r;
+        rho = v.rho.empty() ? 1.0 : rho / static_cast<double>(v.rho.size());
+        double umax = 0.0;
+        for (const auto& u : v.u) umax = std::max(umax, u.norm());
+        const double u = opt.velocity_scale > 0.0 ? opt.velocity_scale : umax;
+        std::tie(lo, hi) =
+            detail::uniform_field_range(by, lo, hi, u, rho, v.domain.extent().maxCoeff());
+      }
       if (opt.color_range) lo = opt.color_range->first, hi = opt.color_range->second;
       if (!(hi > lo)) {
         const double pad = std::max(1e-12, 1e-6 * std::abs(lo));
@@ -430,7 +473,11 @@ struct FrameRenderer::Impl {
       }
       scalars = a;
       std::string map = opt.colormap;
-      if (map.empty()) map = by == "speed" ? "viridis" : by == "pressure" ? "coolwarm" : "plasma";
+      if (map.empty()) {
+        map = by == "speed"                           ? "viridis"
+              : by == "pressure" || by == "vorticity" ? "coolwarm"
+                                                      : "plasma";
+      }
       // Ends that are zero up to round-off are shown as 0 (not -1.7e-11).
       if (std::abs(lo) < 1e-9 * (hi - lo)) lo = 0.0;
       if (std::abs(hi) < 1e-9 * (hi - lo)) hi = 0.0;
@@ -451,7 +498,9 @@ struct FrameRenderer::Impl {
       bar->SetUseCustomLabels(ticks->GetNumberOfTuples() >= 2);
       bar->SetLabelFormat(tick_format(step, std::max(std::abs(lo), std::abs(hi))).c_str());
       detail::fill_continuous(lut, map, lo, hi);
-      bar_title->SetInput(by == "speed" ? "speed |u|" : by.c_str());
+      bar_title->SetInput(by == "speed"       ? "speed |u|"
+                          : by == "vorticity" ? "vorticity"
+                                              : by.c_str());
       bar->SetVisibility(true);
     }
     scalars->SetName(by.c_str());
@@ -467,7 +516,9 @@ struct FrameRenderer::Impl {
     mapper->EmissiveOff();
     double scale = opt.point_scale;
     if (!(scale > 0.0)) scale = spacing / world_per_px >= 8.0 && interp == nullptr ? 0.95 : 1.5;
-    if (interp != nullptr && by != "phase") add_field_under(*interp, grid, scalars, v.domain);
+    if (interp != nullptr && by != "phase") {
+      add_field_under(*interp, grid, scalars, v.domain, by == "vorticity" ? &omega : nullptr);
+    }
     mapper->SetScaleFactor(0.5 * scale * spacing);
     mapper->SetSplatShaderCode(
         "//VTK::Color::Impl\n"
@@ -484,13 +535,19 @@ struct FrameRenderer::Impl {
   }
 
   // The particles' scalars interpolated onto the grid, as a smooth colour image below the discs.
+  // `on_grid`: the field on the grid already (vorticity), drawn as it is.
   void add_field_under(const ParticleInterpolator& interp, const Grid2& g, vtkDataArray* scalars,
-                       const Box<2>& d) {
-    std::vector<double> values(static_cast<std::size_t>(scalars->GetNumberOfTuples()));
-    for (std::size_t b = 0; b < values.size(); ++b) {
-      values[b] = scalars->GetComponent(static_cast<vtkIdType>(b), 0);
+                       const Box<2>& d, const std::vector<double>* on_grid) {
+    std::vector<double> field;
+    if (on_grid != nullptr) {
+      field = *on_grid;
+    } else {
+      std::vector<double> values(static_cast<std::size_t>(scalars->GetNumberOfTuples()));
+      for (std::size_t b = 0; b < values.size(); ++b) {
+        values[b] = scalars->GetComponent(static_cast<vtkIdType>(b), 0);
+      }
+      field = interp.scalar(g, values, lut->GetTableRange()[0]);
     }
-    const std::vector<double> field = interp.scalar(g, values, lut->GetTableRange()[0]);
     auto img = image_of(g, -0.002 * d.extent().maxCoeff());
     vtkNew<vtkDoubleArray> a;
     a->SetName("field");
@@ -829,7 +886,9 @@ struct FrameRenderer::Impl {
     if (!ctx) make_context(box);
     const double world_per_px = place_camera(box);
 
-    const bool need_grid = (opt.streamlines || opt.stream_function) && v.size() > 0;
+    const bool vorticity_wanted = opt.color_by == "vorticity" && opt.particles;
+    const bool need_grid =
+        (opt.streamlines || opt.stream_function || vorticity_wanted) && v.size() > 0;
     std::optional<ParticleInterpolator> interp;
     std::vector<Vec<2>> vel;
     Grid2 grid;
@@ -847,7 +906,9 @@ struct FrameRenderer::Impl {
     }
 
     if (opt.particles && v.size() > 0) {
-      add_particles(v, box, spacing, world_per_px, need_grid ? &*interp : nullptr, grid);
+      std::vector<double> omega;
+      if (vorticity_wanted) omega = vorticity(grid, vel);
+      add_particles(v, box, spacing, world_per_px, need_grid ? &*interp : nullptr, grid, omega);
     }
     if (opt.axes) add_axes(d, box);
     add_outline(d, 0.02 * l);

@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "fixtures.hpp"
+#include "render/colormap.hpp"
 #include "render/field.hpp"
 #include "render/image.hpp"
 #include "render/render.hpp"
@@ -143,6 +144,43 @@ TEST(RenderFrame, TallDomainKeepsTheHeight) {
   expect_not_blank(image, png.string());
 }
 
+// Vorticity on the interpolation grid, symmetric about 0 in a diverging map: the Gaussian vortex's
+// positive core inside its negative ring.
+TEST(RenderFrame, VortexByVorticity) {
+  FrameOptions o = base_options("vorticity", "vortex");
+  o.streamlines = false;
+  const fs::path png = render_to(o, vortex(), "vortex_vorticity");
+  check_baseline(png, "vortex_vorticity");
+}
+
+// A fluid at rest (t = 0): pressure zero everywhere gets a bar of -1 .. 1, not -1e-12 .. 1e-12.
+TEST(RenderFrame, UniformFieldAtRest) {
+  Particles<2> ps = lattice(30);
+  FrameOptions o = base_options("pressure", "at rest");
+  o.width = o.height = 256;
+  const fs::path png = render_to(o, ps, "rest_pressure", 0.0, 0);
+  check_baseline(png, "rest_pressure");
+  o.color_by = "vorticity";
+  FrameRenderer(o).render(view_of(ps, 0.0, 0), output_dir() / "rest_vorticity.png");
+  expect_not_blank(read_png(output_dir() / "rest_vorticity.png"), "rest_vorticity.png");
+}
+
+TEST(RenderRange, UniformFieldsGetTheirNaturalScale) {
+  using detail::uniform_field_range;
+  using Range = std::pair<double, double>;
+  EXPECT_EQ(uniform_field_range("speed", 0.0, 0.0, 0.0, 1.0, 1.0), Range(0.0, 1.0));
+  EXPECT_EQ(uniform_field_range("speed", 0.0, 1e-15, 2.0, 1.0, 1.0), Range(0.0, 2.0));
+  EXPECT_EQ(uniform_field_range("pressure", -1e-13, 1e-13, 0.0, 1.0, 1.0), Range(-1.0, 1.0));
+  EXPECT_EQ(uniform_field_range("pressure", 0.0, 0.0, 2.0, 1000.0, 1.0), Range(-4000.0, 4000.0));
+  const Range rho = uniform_field_range("density", 1.0, 1.0, 0.0, 1.0, 1.0);
+  EXPECT_DOUBLE_EQ(rho.first, 0.99);
+  EXPECT_DOUBLE_EQ(rho.second, 1.01);
+  EXPECT_EQ(uniform_field_range("vorticity", 0.0, 0.0, 1.0, 1.0, 4.0), Range(-0.25, 0.25));
+  // Ranges that are not uniform stay as they are.
+  EXPECT_EQ(uniform_field_range("pressure", -0.5, 0.25, 0.0, 1.0, 1.0), Range(-0.5, 0.25));
+  EXPECT_EQ(uniform_field_range("speed", 0.0, 1e-6, 0.0, 1.0, 1.0), Range(0.0, 1e-6));
+}
+
 // The metric must catch real changes: another colour map, and a missing glyph layer.
 TEST(RenderCompare, DifferentColourMapFails) {
   if (refreshing()) GTEST_SKIP() << "baselines are being refreshed";
@@ -209,7 +247,7 @@ TEST(RenderFrame, DeterministicAndReusable) {
 
 TEST(RenderFrame, ColourByEveryKey) {
   const Particles<2> ps = two_phases(30);
-  for (const char* key : {"speed", "pressure", "density", "phase"}) {
+  for (const char* key : {"speed", "pressure", "density", "vorticity", "phase"}) {
     FrameOptions o = base_options(key, key);
     o.width = o.height = 256;
     const fs::path png = output_dir() / (std::string("key_") + key + ".png");
@@ -219,7 +257,7 @@ TEST(RenderFrame, ColourByEveryKey) {
 }
 
 TEST(RenderErrors, ClearErrorsNotBlackImages) {
-  FrameOptions bad = base_options("vorticity", "");
+  FrameOptions bad = base_options("curl", "");
   EXPECT_THROW(FrameRenderer{bad}, RenderError);
   FrameOptions map = base_options("speed", "");
   map.colormap = "rainbow-unicorn";
@@ -480,6 +518,20 @@ TEST(RenderField, StreamFunctionOfAnalyticCavityFlow) {
   EXPECT_NEAR(psi[40 + 81 * 40], -0.1, 2e-3);
   const std::vector<double> again = solver.solve(g, vel);  // cached factorisation
   EXPECT_EQ(psi, again);
+}
+
+TEST(RenderField, VorticityOfALinearFieldIsExact) {
+  const Grid2 g = make_grid(Box<2>{Vec<2>(0.0, 0.0), Vec<2>(2.0, 1.0)}, 21);
+  std::vector<Vec<2>> vel(g.size());
+  for (int j = 0; j < g.ny; ++j) {
+    for (int i = 0; i < g.nx; ++i) {
+      const Vec<2> x = g.node(i, j);
+      vel[i + g.nx * j] = Vec<2>(3.0 * x.y() + x.x(), -0.5 * x.x() + 2.0 * x.y());
+    }
+  }
+  const std::vector<double> w = vorticity(g, vel);
+  ASSERT_EQ(w.size(), g.size());
+  for (double v : w) EXPECT_NEAR(v, -0.5 - 3.0, 1e-12);  // corners and edges included
 }
 
 TEST(RenderField, GhiaLevels) {
