@@ -24,7 +24,7 @@ struct FrameOptions {
   Backend backend = Backend::OSMesa;
   int width = 1024;
   int height = 1024;
-  std::string color_by = "speed";  // speed | pressure | density | phase
+  std::string color_by = "speed";  // speed | pressure | density | vorticity | phase
   bool particles = true;
   bool glyphs = true;            // velocity arrows on a regular grid of interpolated velocity
                                  // (black on a white halo, length ~ |u|, a reference arrow
