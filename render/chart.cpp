@@ -194,12 +194,20 @@ std::string legend_corner(const ChartSpec& spec, Range xr, Range yr) {
 void write_chart(const ChartSpec& spec, const std::filesystem::path& png, Backend backend) {
   if (spec.series.empty())
     throw RenderError("sph::render: chart '" + spec.title + "' has no series");
+  bool any_point = false;
   for (const Series& s : spec.series) {
     if (s.x.size() != s.y.size()) {
       throw RenderError("sph::render: series '" + s.label + "' has x and y of different lengths");
     }
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      any_point = any_point || (std::isfinite(s.x[i]) && std::isfinite(s.y[i]));
+    }
+  }
+  if (!any_point) {
+    throw RenderError("sph::render: chart '" + spec.title + "' has no data point to draw");
   }
   detail::OffscreenContext ctx(backend, spec.width, spec.height);
+  detail::clear_vtk_errors();  // what VTK reports from here on fails this chart
   {
     vtkNew<vtkContextView> view;
     view->SetRenderWindow(ctx.window());  // before anything else touches the view's window
@@ -345,7 +353,6 @@ void write_chart(const ChartSpec& spec, const std::filesystem::path& png, Backen
     }
 
     ctx.make_current();
-    detail::clear_vtk_errors();
     view->GetRenderWindow()->Render();
     detail::throw_on_vtk_error("chart '" + spec.title + "'");
     const Image image = capture(ctx.window());

@@ -859,6 +859,7 @@ struct FrameRenderer::Impl {
   void render(const ParticleView<2>& v, const std::filesystem::path& png) {
     const auto t0 = Clock::now();
     timings = {};
+    detail::clear_vtk_errors();  // what VTK reports from here on fails this frame
     const Box<2>& d = v.domain;
     const Vec<2> e = d.extent();
     if (!(e.x() > 0.0) || !(e.y() > 0.0) || !std::isfinite(e.x()) || !std::isfinite(e.y())) {
@@ -940,7 +941,6 @@ struct FrameRenderer::Impl {
 
     auto t2 = Clock::now();
     ctx->make_current();
-    detail::clear_vtk_errors();
     ctx->window()->Render();
     detail::throw_on_vtk_error("frame of step " + std::to_string(v.step));
     const Image image = capture(ctx->window());

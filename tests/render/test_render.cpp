@@ -391,6 +391,19 @@ TEST(RenderChart, OnePointSeriesWritesNothingToStderr) {
   spec.log_y = true;
   const std::string err_log = stderr_of("chart_one_point_log", [&] { write_chart(spec, png); });
   EXPECT_EQ(err_log, "");
+  // No point at all (a run restarted past its end): a clear error, still nothing on stderr.
+  spec.series = {none};
+  spec.log_y = false;
+  std::string message;
+  const std::string err_none = stderr_of("chart_no_point", [&] {
+    try {
+      write_chart(spec, output_dir() / "chart_no_point.png");
+    } catch (const RenderError& e) {
+      message = e.what();
+    }
+  });
+  EXPECT_EQ(err_none, "");
+  EXPECT_EQ(message, "sph::render: chart 'one point' has no data point to draw");
 }
 
 // Layout: the title in a band of its own (clear of the top tick label and the legend); a log axis
