@@ -22,8 +22,8 @@ enum class Backend { OSMesa, EGL };
 
 struct FrameOptions {
   Backend backend = Backend::OSMesa;
-  int width = 1024;
-  int height = 1024;
+  int width = 1024;   // the requested size: a domain wider than the image keeps the width and
+  int height = 1024;  // gets a lower image, a taller one keeps the height (frame.cpp fit_layout)
   std::string color_by = "speed";  // speed | pressure | density | vorticity | phase
   bool particles = true;
   bool glyphs = true;            // velocity arrows on a regular grid of interpolated velocity
@@ -68,7 +68,8 @@ struct FrameTimings {
   double total = 0.0;
 };
 
-// Renders frames of a 2-D particle view. Creates its off-screen context once and reuses it.
+// Renders frames of a 2-D particle view. Creates its off-screen context with the first frame (its
+// domain sets the image size) and reuses it.
 class FrameRenderer {
  public:
   explicit FrameRenderer(const FrameOptions& options);
