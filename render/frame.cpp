@@ -570,13 +570,19 @@ struct FrameRenderer::Impl {
   void show_phase_legend(int count) {
     bar->SetVisibility(false);
     const int fs = std::max(8, static_cast<int>(0.019 * opt.height));
+    // Rows and swatches as fractions of the pane, but no closer than the labels need in a low
+    // pane (a wide domain).
+    const double pane_h = layout.scene_h();
+    const double row = std::max(0.075, 1.7 * fs / pane_h);
+    const double swatch_h = std::max(0.045, 1.1 * fs / pane_h);
+    const double first = std::min(0.86, 0.905 - 0.9 * fs / pane_h);  // below the pane's title
     for (int k = 0; k < count; ++k) {
       double rgb[3];
       lut->GetTableValue(k, rgb);
-      const double top = 0.86 - 0.075 * k;
+      const double top = first - row * k;
       vtkNew<vtkPoints> pts;
-      pts->InsertNextPoint(0.10, top - 0.045, 0.0);
-      pts->InsertNextPoint(0.32, top - 0.045, 0.0);
+      pts->InsertNextPoint(0.10, top - swatch_h, 0.0);
+      pts->InsertNextPoint(0.32, top - swatch_h, 0.0);
       pts->InsertNextPoint(0.32, top, 0.0);
       pts->InsertNextPoint(0.10, top, 0.0);
       vtkNew<vtkCellArray> quad;
@@ -601,7 +607,7 @@ struct FrameRenderer::Impl {
       style_text(label->GetTextProperty(), fs);
       label->GetTextProperty()->SetVerticalJustificationToCentered();
       label->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
-      label->SetPosition(0.38, top - 0.0225);
+      label->SetPosition(0.38, top - 0.5 * swatch_h);
       for (vtkProp* p : {static_cast<vtkProp*>(swatch), static_cast<vtkProp*>(label)}) {
         bar_pane->AddViewProp(p);
         legend.emplace_back(p);

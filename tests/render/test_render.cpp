@@ -181,6 +181,20 @@ TEST(RenderRange, UniformFieldsGetTheirNaturalScale) {
   EXPECT_EQ(uniform_field_range("speed", 0.0, 1e-6, 0.0, 1.0, 1.0), Range(0.0, 1e-6));
 }
 
+// A wide two-phase frame: the phase legend fits the low scalar-bar pane.
+TEST(RenderFrame, WideTwoPhasesKeepTheirLegend) {
+  Particles<2> ps = two_phases(30);
+  for (auto& r : ps.r) r.x() *= 3.0;
+  FrameOptions o = base_options("phase", "wide two phases");
+  o.phase_names = {"rho 1", "rho 2"};
+  const fs::path png = output_dir() / "wide_phases.png";
+  FrameRenderer(o).render(make_view(ps, 0.0, 0, Box<2>{Vec<2>(0.0, 0.0), Vec<2>(3.0, 1.0)}), png);
+  const Image image = read_png(png);
+  EXPECT_EQ(image.width, kSize);
+  EXPECT_LT(image.height, kSize / 2);
+  expect_not_blank(image, png.string());
+}
+
 // The metric must catch real changes: another colour map, and a missing glyph layer.
 TEST(RenderCompare, DifferentColourMapFails) {
   if (refreshing()) GTEST_SKIP() << "baselines are being refreshed";
