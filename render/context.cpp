@@ -121,18 +121,22 @@ vtkStandardNewMacro(CapturingOutputWindow)
 }  // namespace
 
 void capture_vtk_messages() {
+  static vtkSmartPointer<CapturingOutputWindow> window;
   static std::once_flag once;
   std::call_once(once, [] {
-    vtkNew<CapturingOutputWindow> window;
-    vtkOutputWindow::SetInstance(window);
-    // vtkLogger (loguru) prints errors to stderr with colour codes by itself: silence it and
-    // collect what it reports (vtkLog calls that bypass the output window included).
-    vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
+    window = vtkSmartPointer<CapturingOutputWindow>::New();
+    // vtkLogger (loguru) prints errors to stderr with colour codes by itself: collect what it
+    // reports (vtkLog calls that bypass the output window included); stderr is silenced below.
     vtkLogger::AddCallback("sph-render", &on_vtk_log, nullptr, vtkLogger::VERBOSITY_ERROR);
   });
+  // Each time: whoever swapped the output window or the logger's stderr level in between (a .vtu
+  // reader restoring "its" settings) does not bring VTK's terminal output back.
+  if (vtkOutputWindow::GetInstance() != window.Get()) vtkOutputWindow::SetInstance(window);
+  vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
 }
 
 void clear_vtk_errors() {
+  capture_vtk_messages();
   VtkErrors& errors = VtkErrors::get();
   const std::lock_guard<std::mutex> lock(errors.mutex);
   errors.messages.clear();

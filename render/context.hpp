@@ -38,11 +38,12 @@ void check_link_setup(Backend backend);
 
 const char* to_string(Backend backend);
 
-// VTK never prints to the user's terminal: from the first call on (idempotent, done by every
-// OffscreenContext), VTK's output window and its logger write nowhere; errors are kept (warnings
-// and debug text are dropped) until throw_on_vtk_error reports them.
+// VTK never prints to the user's terminal: from the first call on (done by every OffscreenContext
+// and clear_vtk_errors, and re-asserted by each), VTK's output window and its logger write
+// nowhere; errors are kept (warnings and debug text are dropped) until throw_on_vtk_error
+// reports them.
 void capture_vtk_messages();
-// Forgets the VTK errors captured so far.
+// Forgets the VTK errors captured so far (called before each frame and chart).
 void clear_vtk_errors();
 // Throws RenderError("sph::render: <what>: <VTK's message>") if VTK reported an error since the
 // last clear_vtk_errors or throw_on_vtk_error call, and forgets it.
