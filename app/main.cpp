@@ -70,7 +70,7 @@ struct RenderCommand {
     cmd->add_option("--every", opt.every, "Render every Nth saved output (the last one always)")
         ->check(CLI::PositiveNumber);
     cmd->add_option("--color-by", color_by, "Particle colouring")
-        ->check(CLI::IsMember({"speed", "pressure", "density", "phase"}));
+        ->check(CLI::IsMember({"speed", "pressure", "density", "vorticity", "phase"}));
     cmd->add_flag("--stream-function,!--no-stream-function", stream_function,
                   "Draw (or not) stream-function contours at Ghia's levels");
     cmd->add_flag("--glyphs,!--no-glyphs", glyphs, "Draw (or not) velocity arrows");

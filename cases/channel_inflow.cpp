@@ -90,21 +90,30 @@ class ChannelInflow final : public Analysis<2> {
       rate_in = (b[1] - a[1]) / span;
       rate_out = (b[2] - a[2]) / span;
     }
-    std::vector<std::vector<double>> flux_rows;
-    Series fin{"mass in", {}, {}, Series::Style::Line},
-        fout{"mass out", {}, {}, Series::Style::Line};
-    for (const auto& r : rows_) {
-      flux_rows.push_back(r);
-      fin.x.push_back(r[0]);
-      fin.y.push_back(r[1]);
-      fout.x.push_back(r[0]);
-      fout.y.push_back(r[2]);
-    }
     io::write_csv(out / "mass_flux.csv",
-                  {"time", "mass_in", "mass_out", "particles", "fluid_particles"}, flux_rows);
-    res.charts.emplace_back(out / "mass_flux.png",
-                            make_chart("Mass through the inlet and the outlet", "time",
-                                       "cumulative mass", {fin, fout}));
+                  {"time", "mass_in", "mass_out", "particles", "fluid_particles"}, rows_);
+    // The rates between outputs (the cumulative masses overlap and tell little), under the
+    // expected rho0 Q.
+    Series ref{"expected rho0 Q",
+               {rows_.front()[0], rows_.back()[0]},
+               {expected, expected},
+               Series::Style::Line,
+               7};
+    Series rin{"rate in", {}, {}, Series::Style::Line},
+        rout{"rate out", {}, {}, Series::Style::Line};
+    for (std::size_t k = 1; k < rows_.size(); ++k) {
+      const double dt = rows_[k][0] - rows_[k - 1][0];
+      if (!(dt > 0)) continue;
+      const double tm = 0.5 * (rows_[k][0] + rows_[k - 1][0]);
+      rin.x.push_back(tm);
+      rin.y.push_back((rows_[k][1] - rows_[k - 1][1]) / dt);
+      rout.x.push_back(tm);
+      rout.y.push_back((rows_[k][2] - rows_[k - 1][2]) / dt);
+    }
+    ChartSpec cf = make_chart("Mass flux rate through the inlet and the outlet", "time",
+                              "mass per unit time", {ref, rin, rout});
+    cf.legend_position = "bottom-right";
+    res.charts.emplace_back(out / "mass_flux.png", std::move(cf));
     res.figures["inflow_flux_expected"] = expected;
     res.figures["mass_rate_in"] = rate_in;
     res.figures["mass_rate_out"] = rate_out;

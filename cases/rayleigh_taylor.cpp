@@ -135,6 +135,11 @@ class RayleighTaylor final : public Analysis<2> {
     ChartSpec ca =
         make_chart("Rayleigh-Taylor: interface amplitude", "time", "amplitude", {theory, amp});
     ca.log_y = true;
+    // The measured amplitude sets the range; the theory line is clipped at the frame.
+    if (!amp.y.empty()) {
+      const auto [lo, hi] = std::minmax_element(amp.y.begin(), amp.y.end());
+      ca.y_range = std::make_pair(0.8 * *lo, 1.5 * *hi);
+    }
     ca.legend_position = "bottom-right";
     res.charts.emplace_back(out / "rt_amplitude.png", std::move(ca));
     res.charts.emplace_back(

@@ -1,13 +1,21 @@
 // Rendering regression tests (OSMesa route): frames and charts against PNG baselines.
 #include <dlfcn.h>
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iostream>
 #include <numbers>
+#include <sstream>
 
 #include "fixtures.hpp"
+#include "render/colormap.hpp"
 #include "render/field.hpp"
 #include "render/image.hpp"
 #include "render/render.hpp"
@@ -91,6 +99,102 @@ TEST(RenderFrame, CavityStreamFunctionByDensity) {
   check_baseline(png, "cavity_psi");
 }
 
+// A 4 x 1 channel with inlet and outlet zones: the image keeps the requested width and is as high
+// as the domain needs (no blank half), the y axis left of the inlet zone's particles.
+TEST(RenderFrame, ChannelFitsTheDomainsAspectRatio) {
+  FrameOptions o = base_options("speed", "channel");
+  const fs::path png = output_dir() / "channel_speed.png";
+  FrameRenderer renderer(o);
+  renderer.render(make_view(channel(), 1.0, 500, Box<2>{Vec<2>(0.0, 0.0), Vec<2>(4.0, 1.0)}), png);
+  const Image image = read_png(png);
+  EXPECT_EQ(image.width, kSize);
+  EXPECT_LT(image.height, kSize / 2);
+  check_baseline(png, "channel_speed");
+}
+
+// A renderer reused for a later frame draws what a fresh one draws (the channel's frames of one
+// run: zone particles must not keep an earlier frame's look).
+TEST(RenderFrame, ReusedRendererDrawsLikeAFreshOne) {
+  const Box<2> box{Vec<2>(0.0, 0.0), Vec<2>(4.0, 1.0)};
+  Particles<2> first = channel();
+  for (auto& u : first.u) u = Vec<2>::Zero();
+  const Particles<2> later = channel();
+  const fs::path dir = output_dir() / "reuse";
+  fs::create_directories(dir);
+  const FrameOptions o = base_options("speed", "channel");
+  FrameRenderer reused(o);
+  reused.render(make_view(first, 0.0, 0, box), dir / "first.png");
+  reused.render(make_view(later, 1.0, 500, box), dir / "reused.png");
+  FrameRenderer(o).render(make_view(later, 1.0, 500, box), dir / "fresh.png");
+  const Difference d = compare(read_png(dir / "reused.png"), read_png(dir / "fresh.png"));
+  EXPECT_EQ(d.max_channel, 0) << describe(d);
+}
+
+// A tall domain keeps the requested height and gets a narrower image.
+TEST(RenderFrame, TallDomainKeepsTheHeight) {
+  Particles<2> ps = shear_flow(30);
+  for (auto& r : ps.r) r.y() *= 2.0;
+  FrameOptions o = base_options("speed", "tall");
+  o.width = o.height = 256;
+  const fs::path png = output_dir() / "tall_speed.png";
+  FrameRenderer(o).render(make_view(ps, 0.0, 0, Box<2>{Vec<2>(0.0, 0.0), Vec<2>(1.0, 2.0)}), png);
+  const Image image = read_png(png);
+  EXPECT_EQ(image.height, 256);
+  EXPECT_LT(image.width, 220);
+  expect_not_blank(image, png.string());
+}
+
+// Vorticity on the interpolation grid, symmetric about 0 in a diverging map: the Gaussian vortex's
+// positive core inside its negative ring.
+TEST(RenderFrame, VortexByVorticity) {
+  FrameOptions o = base_options("vorticity", "vortex");
+  o.streamlines = false;
+  const fs::path png = render_to(o, vortex(), "vortex_vorticity");
+  check_baseline(png, "vortex_vorticity");
+}
+
+// A fluid at rest (t = 0): pressure zero everywhere gets a bar of -1 .. 1, not -1e-12 .. 1e-12.
+TEST(RenderFrame, UniformFieldAtRest) {
+  Particles<2> ps = lattice(30);
+  FrameOptions o = base_options("pressure", "at rest");
+  o.width = o.height = 256;
+  const fs::path png = render_to(o, ps, "rest_pressure", 0.0, 0);
+  check_baseline(png, "rest_pressure");
+  o.color_by = "vorticity";
+  FrameRenderer(o).render(view_of(ps, 0.0, 0), output_dir() / "rest_vorticity.png");
+  expect_not_blank(read_png(output_dir() / "rest_vorticity.png"), "rest_vorticity.png");
+}
+
+TEST(RenderRange, UniformFieldsGetTheirNaturalScale) {
+  using detail::uniform_field_range;
+  using Range = std::pair<double, double>;
+  EXPECT_EQ(uniform_field_range("speed", 0.0, 0.0, 0.0, 1.0, 1.0), Range(0.0, 1.0));
+  EXPECT_EQ(uniform_field_range("speed", 0.0, 1e-15, 2.0, 1.0, 1.0), Range(0.0, 2.0));
+  EXPECT_EQ(uniform_field_range("pressure", -1e-13, 1e-13, 0.0, 1.0, 1.0), Range(-1.0, 1.0));
+  EXPECT_EQ(uniform_field_range("pressure", 0.0, 0.0, 2.0, 1000.0, 1.0), Range(-4000.0, 4000.0));
+  const Range rho = uniform_field_range("density", 1.0, 1.0, 0.0, 1.0, 1.0);
+  EXPECT_DOUBLE_EQ(rho.first, 0.99);
+  EXPECT_DOUBLE_EQ(rho.second, 1.01);
+  EXPECT_EQ(uniform_field_range("vorticity", 0.0, 0.0, 1.0, 1.0, 4.0), Range(-0.25, 0.25));
+  // Ranges that are not uniform stay as they are.
+  EXPECT_EQ(uniform_field_range("pressure", -0.5, 0.25, 0.0, 1.0, 1.0), Range(-0.5, 0.25));
+  EXPECT_EQ(uniform_field_range("speed", 0.0, 1e-6, 0.0, 1.0, 1.0), Range(0.0, 1e-6));
+}
+
+// A wide two-phase frame: the phase legend fits the low scalar-bar pane.
+TEST(RenderFrame, WideTwoPhasesKeepTheirLegend) {
+  Particles<2> ps = two_phases(30);
+  for (auto& r : ps.r) r.x() *= 3.0;
+  FrameOptions o = base_options("phase", "wide two phases");
+  o.phase_names = {"rho 1", "rho 2"};
+  const fs::path png = output_dir() / "wide_phases.png";
+  FrameRenderer(o).render(make_view(ps, 0.0, 0, Box<2>{Vec<2>(0.0, 0.0), Vec<2>(3.0, 1.0)}), png);
+  const Image image = read_png(png);
+  EXPECT_EQ(image.width, kSize);
+  EXPECT_LT(image.height, kSize / 2);
+  expect_not_blank(image, png.string());
+}
+
 // The metric must catch real changes: another colour map, and a missing glyph layer.
 TEST(RenderCompare, DifferentColourMapFails) {
   if (refreshing()) GTEST_SKIP() << "baselines are being refreshed";
@@ -157,7 +261,7 @@ TEST(RenderFrame, DeterministicAndReusable) {
 
 TEST(RenderFrame, ColourByEveryKey) {
   const Particles<2> ps = two_phases(30);
-  for (const char* key : {"speed", "pressure", "density", "phase"}) {
+  for (const char* key : {"speed", "pressure", "density", "vorticity", "phase"}) {
     FrameOptions o = base_options(key, key);
     o.width = o.height = 256;
     const fs::path png = output_dir() / (std::string("key_") + key + ".png");
@@ -167,7 +271,7 @@ TEST(RenderFrame, ColourByEveryKey) {
 }
 
 TEST(RenderErrors, ClearErrorsNotBlackImages) {
-  FrameOptions bad = base_options("vorticity", "");
+  FrameOptions bad = base_options("curl", "");
   EXPECT_THROW(FrameRenderer{bad}, RenderError);
   FrameOptions map = base_options("speed", "");
   map.colormap = "rainbow-unicorn";
@@ -243,6 +347,158 @@ TEST(RenderChart, ProfilesWithPointsAndLogChart) {
   EXPECT_THROW(write_chart(log, output_dir() / "bad.png"), RenderError);
 }
 
+// Runs f with file descriptor 2 sent to a file of its own; returns what was written to it.
+std::string stderr_of(const std::string& name, const std::function<void()>& f) {
+  const fs::path file = output_dir() / (name + ".stderr.txt");
+  std::fflush(stderr);
+  std::cerr.flush();
+  const int saved = ::dup(2);
+  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  EXPECT_GE(fd, 0);
+  ::dup2(fd, 2);
+  ::close(fd);
+  std::string failure;
+  try {
+    f();
+  } catch (const std::exception& e) {
+    failure = e.what();
+  }
+  std::fflush(stderr);
+  std::cerr.flush();
+  ::dup2(saved, 2);
+  ::close(saved);
+  EXPECT_EQ(failure, "") << name;
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// VTK reports an error for a line of fewer than 2 points and prints it with colour codes: a
+// one-point series is drawn as a marker, an empty one not at all, and nothing reaches stderr.
+TEST(RenderChart, OnePointSeriesWritesNothingToStderr) {
+  ChartSpec spec;
+  spec.title = "one point";
+  spec.x_label = "t";
+  spec.y_label = "y";
+  Series one;
+  one.label = "one point";
+  one.x = {0.5};
+  one.y = {2.0};
+  Series none;
+  none.label = "no point";
+  Series nan_line;
+  nan_line.label = "NaN but one";
+  nan_line.x = {0.0, 1.0, 2.0};
+  nan_line.y = {NAN, 1.0, NAN};
+  Series line;
+  line.label = "line";
+  line.x = {0.0, 1.0};
+  line.y = {1.0, 3.0};
+  spec.series = {one, none, nan_line, line};
+  const fs::path png = output_dir() / "chart_one_point.png";
+  const std::string err = stderr_of("chart_one_point", [&] { write_chart(spec, png); });
+  EXPECT_EQ(err, "") << "VTK printed to stderr";
+  expect_not_blank(read_png(png), png.string());
+  // One-point series alone, in a log chart.
+  spec.series = {one};
+  spec.log_y = true;
+  const std::string err_log = stderr_of("chart_one_point_log", [&] { write_chart(spec, png); });
+  EXPECT_EQ(err_log, "");
+  // No point at all (a run restarted past its end): a clear error, still nothing on stderr.
+  spec.series = {none};
+  spec.log_y = false;
+  std::string message;
+  const std::string err_none = stderr_of("chart_no_point", [&] {
+    try {
+      write_chart(spec, output_dir() / "chart_no_point.png");
+    } catch (const RenderError& e) {
+      message = e.what();
+    }
+  });
+  EXPECT_EQ(err_none, "");
+  EXPECT_EQ(message, "sph::render: chart 'one point' has no data point to draw");
+}
+
+// Layout: the title in a band of its own (clear of the top tick label and the legend); a log axis
+// ends on labelled 1-2-5 values; a curve beyond a given axis range is clipped at the frame.
+TEST(RenderChart, TitleClearOfPlotAndLogRangeOnLabelledValues) {
+  ChartSpec spec;
+  spec.title = "Rayleigh-Taylor: interface amplitude";
+  spec.x_label = "time";
+  spec.y_label = "amplitude";
+  spec.log_y = true;
+  Series theory, sph;
+  theory.label = "linear theory";
+  sph.label = "SPH amplitude";
+  for (int k = 0; k <= 50; ++k) {
+    const double t = 0.1 * k;
+    sph.x.push_back(t);
+    sph.y.push_back(0.05 + 0.3 * std::tanh(0.3 * t * t));
+    if (0.05 * std::cosh(1.26 * t) < 0.5) {
+      theory.x.push_back(t);
+      theory.y.push_back(0.05 * std::cosh(1.26 * t));
+    }
+  }
+  spec.series = {theory, sph};
+  spec.legend_position = "bottom-right";
+  const fs::path png = output_dir() / "chart_log_amplitude.png";
+  write_chart(spec, png);
+  check_baseline(png, "chart_log_amplitude");
+
+  // The range chosen from the measured series: the theory line is clipped at the top.
+  spec.y_range = std::make_pair(0.04, 0.5);
+  spec.series[0].x.push_back(3.0);
+  spec.series[0].y.push_back(2.0);
+  spec.title = "clipped at a given range";
+  const fs::path clipped = output_dir() / "chart_log_clipped.png";
+  write_chart(spec, clipped);
+  check_baseline(clipped, "chart_log_clipped");
+
+  ChartSpec mix;
+  mix.title = "Rayleigh-Taylor: particles surrounded by the other fluid";
+  mix.x_label = "time";
+  mix.y_label = "fraction of particles";
+  Series m;
+  m.label = "mixing fraction";
+  for (int k = 0; k <= 50; ++k) {
+    m.x.push_back(0.1 * k);
+    m.y.push_back(k < 15 ? 0.0 : 0.0125 * std::floor(0.8 * (k - 15) / 2.0) / 8.0);
+  }
+  mix.series = {m};
+  const fs::path mix_png = output_dir() / "chart_mixing.png";
+  write_chart(mix, mix_png);
+  check_baseline(mix_png, "chart_mixing");
+}
+
+// What a channel's mass-balance chart needs: the flux rates in and out (noisy, crossing) against
+// the expected rho0 Q (a two-point line), and the mass held in the channel (in - out) on its own.
+TEST(RenderChart, MassFluxRatesAndBalance) {
+  ChartSpec spec;
+  spec.title = "Mass flux through the inlet and the outlet";
+  spec.x_label = "time";
+  spec.y_label = "mass flux rate";
+  Series in, out, expected;
+  in.label = "in";
+  out.label = "out";
+  expected.label = "rho0 Q (expected)";
+  for (int k = 1; k <= 40; ++k) {
+    const double t = 0.25 * k;
+    in.x.push_back(t);
+    in.y.push_back(1.0 + 0.01 * jitter(static_cast<std::uint64_t>(k)));
+    out.x.push_back(t);
+    out.y.push_back(1.0 - std::exp(-t) + 0.03 * jitter(static_cast<std::uint64_t>(100 + k)));
+  }
+  expected.x = {0.0, 10.0};
+  expected.y = {1.0, 1.0};
+  expected.color_index = 7;           // grey
+  spec.series = {expected, in, out};  // the reference under the data
+  spec.legend_position = "bottom-right";
+  const fs::path png = output_dir() / "chart_flux_rate.png";
+  write_chart(spec, png);
+  check_baseline(png, "chart_flux_rate");
+}
+
 // The grid fields behind glyphs, streamlines and psi.
 TEST(RenderField, InterpolationReproducesLinearFieldInside) {
   Particles<2> ps = lattice(40);
@@ -289,6 +545,20 @@ TEST(RenderField, StreamFunctionOfAnalyticCavityFlow) {
   EXPECT_NEAR(psi[40 + 81 * 40], -0.1, 2e-3);
   const std::vector<double> again = solver.solve(g, vel);  // cached factorisation
   EXPECT_EQ(psi, again);
+}
+
+TEST(RenderField, VorticityOfALinearFieldIsExact) {
+  const Grid2 g = make_grid(Box<2>{Vec<2>(0.0, 0.0), Vec<2>(2.0, 1.0)}, 21);
+  std::vector<Vec<2>> vel(g.size());
+  for (int j = 0; j < g.ny; ++j) {
+    for (int i = 0; i < g.nx; ++i) {
+      const Vec<2> x = g.node(i, j);
+      vel[i + g.nx * j] = Vec<2>(3.0 * x.y() + x.x(), -0.5 * x.x() + 2.0 * x.y());
+    }
+  }
+  const std::vector<double> w = vorticity(g, vel);
+  ASSERT_EQ(w.size(), g.size());
+  for (double v : w) EXPECT_NEAR(v, -0.5 - 3.0, 1e-12);  // corners and edges included
 }
 
 TEST(RenderField, GhiaLevels) {
