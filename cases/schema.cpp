@@ -1,7 +1,7 @@
 #include "schema.hpp"
 
 #include "sim/scheme.hpp"
-#include "sim/solver.hpp"
+#include "sim/params.hpp"
 
 #include <string>
 

@@ -24,6 +24,10 @@ endif()
 if(NOT TARGET fmt::fmt)
   find_package(fmt REQUIRED)
 endif()
+# The schema reads its numerical defaults from sim/params.hpp, whose types are Eigen's.
+if(NOT TARGET Eigen3::Eigen)
+  find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+endif()
 
 set(SPH_FUZZ_SANITIZERS "fuzzer,address,undefined" CACHE STRING
     "-fsanitize= list of the fuzz target")
@@ -31,7 +35,8 @@ set(SPH_FUZZ_SANITIZERS "fuzzer,address,undefined" CACHE STRING
 add_executable(sph_fuzz_config
   ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_config.cpp
   ${SPH_FUZZ_ROOT}/io/config.cpp
-  ${SPH_FUZZ_ROOT}/cases/schema.cpp)
+  ${SPH_FUZZ_ROOT}/cases/schema.cpp
+  ${SPH_FUZZ_ROOT}/sim/types.cpp)
 target_include_directories(sph_fuzz_config PRIVATE ${SPH_FUZZ_ROOT})
 target_compile_features(sph_fuzz_config PRIVATE cxx_std_20)
 # Header-only toml++ (Debian also ships it as a shared library; the header-only build instruments
@@ -51,4 +56,4 @@ target_compile_options(sph_fuzz_config PRIVATE
   -fsanitize=${SPH_FUZZ_SANITIZERS} -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1 -UNDEBUG
   -Wall -Wextra -Wpedantic -Werror)
 target_link_options(sph_fuzz_config PRIVATE -fsanitize=${SPH_FUZZ_SANITIZERS})
-target_link_libraries(sph_fuzz_config PRIVATE fmt::fmt)
+target_link_libraries(sph_fuzz_config PRIVATE fmt::fmt Eigen3::Eigen)
