@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 namespace sph::app {
 
@@ -24,6 +25,11 @@ enum ExitStatus : int {
 void error(const std::string& msg);
 void warn(const std::string& msg);
 void hint(const std::string& msg);
+
+// The candidate nearest to `word` for a "did you mean" (command-line options: "--outdir" gives
+// "--out"): the smallest edit distance within a typo's reach (two edits, a third of a long name),
+// or a candidate that `word` starts with or that starts with `word`; "" when none is near.
+std::string nearest_name(const std::string& word, const std::vector<std::string>& candidates);
 
 // A user-facing problem of a command's arguments or files: one error line, exit kBadInput.
 class CommandError : public std::runtime_error {

@@ -3,15 +3,29 @@
 #include "render_command.hpp"
 #include "run.hpp"
 #include "sweep.hpp"
+#include "version.hpp"
 
 #include <fmt/core.h>
 #include <CLI/CLI.hpp>
 
 #include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 namespace {
 
 using namespace sph::app;
+
+// --NAME and --no-NAME for a render.* switch, each saying what it draws and that without either the
+// saved case decides (CLI11's "--x,!--no-x" help reads "--no-x{false}", as if false were the
+// default).
+void switches(CLI::App* cmd, const std::string& name, const std::string& key, bool& on, bool& off,
+              const std::string& what) {
+  cmd->add_flag("--" + name, on,
+                fmt::format("Draw {} (default: as {} in the run's case.toml)", what, key));
+  cmd->add_flag("--no-" + name, off, fmt::format("Draw no {}", what));
+}
 
 // Each subcommand: its options on the command line, then what it does once they are parsed.
 struct RunCommand {
@@ -24,6 +38,9 @@ struct RunCommand {
     cmd = cli.add_subcommand("run", "Run a case file: .vtu/.pvd, diagnostics.csv, frames, charts");
     cmd->add_option("case", opt.case_file, "Case file (TOML)")->required();
     cmd->add_option("--out", out, "Output folder (default: output/<case name>/)");
+    cmd->add_flag("--overwrite", opt.overwrite,
+                  "Replace the output of an earlier run in the folder (removes the files sph "
+                  "writes, no others); without it such a folder is refused");
     cmd->add_option("--set", opt.overrides,
                     "Override a case key: --set fluid.viscosity=0.01 (repeatable)")
         ->take_all();
@@ -57,7 +74,9 @@ struct RenderCommand {
   CLI::App* cmd = nullptr;
   RenderCommandOptions opt;
   std::string frames_dir, color_by, backend;
-  int stream_function = 0, glyphs = 0, streamlines = 0;  // +1 --x, -1 --no-x, 0 as saved
+  // --x and --no-x of the render.* switches; neither: as the run's case.toml says.
+  bool stream_function = false, no_stream_function = false, glyphs = false, no_glyphs = false,
+       streamlines = false, no_streamlines = false;
   int width = 0, height = 0;
 
   void add(CLI::App& cli) {
@@ -66,15 +85,17 @@ struct RenderCommand {
     cmd->add_option("out_dir", opt.out_dir,
                     "A run's output folder (case.toml, particles.pvd, *.vtu)")
         ->required();
-    cmd->add_option("--out", frames_dir, "Folder for the frames (default: OUT_DIR/frames)");
+    cmd->add_option("--out", frames_dir,
+                    "Folder for the frames (default: OUT_DIR/rendered, beside the run's own "
+                    "OUT_DIR/frames); its earlier frame_*.png are replaced");
     cmd->add_option("--every", opt.every, "Render every Nth saved output (the last one always)")
         ->check(CLI::PositiveNumber);
     cmd->add_option("--color-by", color_by, "Particle colouring")
         ->check(CLI::IsMember({"speed", "pressure", "density", "vorticity", "phase"}));
-    cmd->add_flag("--stream-function,!--no-stream-function", stream_function,
-                  "Draw (or not) stream-function contours at Ghia's levels");
-    cmd->add_flag("--glyphs,!--no-glyphs", glyphs, "Draw (or not) velocity arrows");
-    cmd->add_flag("--streamlines,!--no-streamlines", streamlines, "Draw (or not) streamlines");
+    switches(cmd, "stream-function", "render.stream_function", stream_function, no_stream_function,
+             "stream-function contours at Ghia's levels");
+    switches(cmd, "glyphs", "render.glyphs", glyphs, no_glyphs, "velocity arrows");
+    switches(cmd, "streamlines", "render.streamlines", streamlines, no_streamlines, "streamlines");
     cmd->add_option("--width", width, "Frame width in pixels")->check(CLI::Range(64, 8192));
     cmd->add_option("--height", height, "Frame height in pixels")->check(CLI::Range(64, 8192));
     cmd->add_option("--backend", backend, "Off-screen OpenGL context")
@@ -86,12 +107,18 @@ struct RenderCommand {
   }
   int execute() {
     if (!frames_dir.empty()) opt.frames_dir = frames_dir;
-    auto flag = [&](const char* key, int v) {
-      if (v != 0) opt.overrides.push_back(fmt::format("{}={}", key, v > 0 ? "true" : "false"));
+    bool both = false;
+    auto flag = [&](const char* key, bool on, bool off) {
+      both = both || (on && off);
+      if (on || off) opt.overrides.push_back(fmt::format("{}={}", key, on ? "true" : "false"));
     };
-    flag("render.stream_function", stream_function);
-    flag("render.glyphs", glyphs);
-    flag("render.streamlines", streamlines);
+    flag("render.stream_function", stream_function, no_stream_function);
+    flag("render.glyphs", glyphs, no_glyphs);
+    flag("render.streamlines", streamlines, no_streamlines);
+    if (both) {
+      sph::app::error("sph render: a switch and its --no- form given together");
+      return kBadInput;
+    }
     if (!color_by.empty()) opt.overrides.push_back("render.color_by=" + color_by);
     if (!backend.empty()) opt.overrides.push_back("render.backend=" + backend);
     if (width > 0) opt.overrides.push_back(fmt::format("render.width={}", width));
@@ -183,11 +210,37 @@ struct PaperCommand {
   }
 };
 
+// An unknown option: CLI11's message with the nearest option of the subcommand given (or of sph
+// itself) as a "did you mean"; CLI11's own message when nothing is near. Exit kBadInput.
+int unknown_argument(CLI::App& cli, const CLI::ExtrasError& e) {
+  const auto parsed = cli.get_subcommands();
+  const CLI::App* app = parsed.empty() ? &cli : parsed.back();
+  std::vector<std::string> names;
+  for (const CLI::Option* o : app->get_options()) {
+    for (const auto& n : o->get_lnames()) names.push_back("--" + n);
+    for (const auto& n : o->get_snames()) names.push_back("-" + n);
+  }
+  const std::string what = e.what();
+  std::istringstream words(
+      what.substr(what.find(": ") == std::string::npos ? what.size() : what.find(": ") + 2));
+  std::string word, near;
+  while (near.empty() && words >> word)
+    if (word.starts_with("-")) near = sph::app::nearest_name(word.substr(0, word.find('=')), names);
+  if (near.empty()) return cli.exit(e) == 0 ? 0 : kBadInput;
+  const std::string command = app == &cli ? "sph" : "sph " + app->get_name();
+  sph::app::error(
+      fmt::format("{}: {} (did you mean '{}'?); see {} --help", command, what, near, command));
+  return kBadInput;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App cli{"sph: SPH computation of incompressible viscous flows, rendered as it runs"};
   cli.require_subcommand(1);
+  std::string version = version_text();
+  cli.set_version_flag("--version", version.substr(0, version.find_last_not_of('\n') + 1),
+                       "Print the version and the build's compiler, VTK and SuiteSparse, and exit");
   RunCommand run;
   CheckCommand chk;
   RenderCommand rnd;
@@ -202,7 +255,12 @@ int main(int argc, char** argv) {
   ppr.add(cli);
   try {
     cli.parse(argc, argv);
+  } catch (const CLI::ExtrasError& e) {
+    return unknown_argument(cli, e);
   } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() != 0 && cli.get_subcommands().empty() && argc > 1 &&
+        std::string(argv[1]).starts_with("-"))
+      return unknown_argument(cli, CLI::ExtrasError({argv[1]}));
     const int code = cli.exit(e);
     return code == 0 ? 0 : kBadInput;
   }

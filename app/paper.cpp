@@ -102,6 +102,7 @@ class Paper {
         fmt::format("sph run {} --out {}", case_path(spec.case_file).string(), r.dir.string());
     for (const auto& s : spec.overrides) r.command += " --set " + s;
     if (!spec.render) r.command += " --no-render";
+    r.command += " --overwrite";
     if (interrupted_ || interrupt_signal() != 0) {
       interrupted_ = true;
       r.status = "interrupted";
@@ -133,6 +134,7 @@ class Paper {
       RunOptions ro;
       ro.case_file = case_path(spec.case_file);
       ro.out_dir = r.dir;
+      ro.overwrite = true;  // runs/<name> is the paper's own folder: a re-run replaces it
       ro.overrides = spec.overrides;
       ro.quiet = true;
       ro.render = spec.render;

@@ -13,6 +13,7 @@
 #include "cases/schema.hpp"
 #include "cli.hpp"
 #include "io/output.hpp"
+#include "io/output_folder.hpp"
 
 namespace sph::app {
 namespace {
@@ -95,6 +96,23 @@ ViewData to_view_data(const io::VtuData& d, const fs::path& file) {
   return v;
 }
 
+// The frame_<step>.png already in `frames` (an earlier rendering, or the run's own frames when
+// --out names OUT_DIR/frames) are removed, saying so, so that the folder holds this rendering only.
+void replace_earlier_frames(const fs::path& frames, bool quiet) {
+  std::vector<fs::path> earlier;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(frames, ec))
+    if (io::is_run_output(fs::path("frames") / e.path().filename()) && !e.is_directory(ec))
+      earlier.push_back(e.path());
+  for (const auto& f : earlier) {
+    fs::remove(f, ec);
+    if (ec) throw CommandError(fmt::format("cannot remove '{}': {}", f.string(), ec.message()));
+  }
+  if (!earlier.empty() && !quiet)
+    fmt::print("sph: replacing the {} earlier frame{} in {}\n", earlier.size(),
+               earlier.size() == 1 ? "" : "s", frames.string());
+}
+
 int render_impl(const RenderCommandOptions& o) {
   const auto t_start = Clock::now();
   std::error_code ec;
@@ -134,8 +152,9 @@ int render_impl(const RenderCommandOptions& o) {
   }
   if (chosen.back() != all.back()) chosen.push_back(all.back());
 
-  const fs::path frames = o.frames_dir ? *o.frames_dir : dir / "frames";
+  const fs::path frames = o.frames_dir ? *o.frames_dir : dir / "rendered";
   io::ensure_writable_dir(frames);
+  replace_earlier_frames(frames, o.quiet);
   std::unique_ptr<render::FrameRenderer> renderer;
   double render_seconds = 0.0;
   for (const fs::path& file : chosen) {

@@ -13,17 +13,19 @@ namespace sph::app {
 
 struct RenderCommandOptions {
   std::filesystem::path out_dir;                    // a run's output folder (case.toml, *.vtu)
-  std::optional<std::filesystem::path> frames_dir;  // default: out_dir/frames
+  std::optional<std::filesystem::path> frames_dir;  // default: out_dir/rendered
   long every = 1;                                   // every Nth saved output (the last always)
   std::vector<std::string> overrides;  // render.* keys on top of out_dir/case.toml (--set, flags)
   bool quiet = false;
 };
 
-// Renders frames/frame_<step>.png for the outputs listed in out_dir/particles.pvd (or, without a
-// .pvd, for every out_dir/particles_*.vtu in step order). Returns an ExitStatus (cli.hpp): kOk;
-// kBadInput with one "sph: error: ..." line for a missing folder, case.toml or .vtu file, a
-// corrupt .vtu, a 1-D or 3-D output (frames are 2-D only) or a bad override; kInternalError when
-// the off-screen context fails.
+// Renders rendered/frame_<step>.png (or into frames_dir) for the outputs listed in
+// out_dir/particles.pvd (or, without a .pvd, for every out_dir/particles_*.vtu in step order). The
+// run's own frames/ stay as they are; the frame_<step>.png already in the target folder are removed
+// first (and a line says how many), so that it holds this rendering only. Returns an ExitStatus
+// (cli.hpp): kOk; kBadInput with one "sph: error: ..." line for a missing folder, case.toml or .vtu
+// file, a corrupt .vtu, a 1-D or 3-D output (frames are 2-D only) or a bad override; kInternalError
+// when the off-screen context fails.
 int render_output(const RenderCommandOptions& options);
 
 // The renderer's options from the render.* keys of a resolved case, h = smoothing length of the

@@ -2,6 +2,7 @@
 
 #include "cli.hpp"
 #include "interrupt.hpp"
+#include "run_folder.hpp"
 #include "run_loop.hpp"
 #include "run_observers.hpp"
 
@@ -118,7 +119,7 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   const auto solver_ptr = solver_for_run<D>(cfg, scene, opt, restart);
   Solver<D>& solver = *solver_ptr;
   refuse_endless(cfg, scene, solver);
-  io::ensure_writable_dir(out);
+  prepare_run_folder(out, opt, cfg, D);
   io::write_text_atomic(out / "case.toml", cfg.to_toml());
   const RunContext<D> ctx{cfg, scene, opt, out, restart.has_value(), t_start};
   if (!opt.quiet) describe_run(ctx, solver);

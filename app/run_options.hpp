@@ -13,7 +13,8 @@ struct RunOptions {
   std::optional<std::filesystem::path> out_dir;
   std::vector<std::string> overrides;  // --set key=value
   bool quiet = false;
-  bool render = true;                            // --no-render turns frames and charts off
+  bool overwrite = false;  // --overwrite: replace the project's files of an earlier run in out_dir
+  bool render = true;      // --no-render turns frames and charts off
   std::optional<std::filesystem::path> restart;  // --restart checkpoint.h5: continue that run
 };
 

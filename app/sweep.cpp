@@ -287,6 +287,7 @@ int run_point(const SweepOptions& o, const SweepRow& r, const fs::path& dir) {
   RunOptions ro;
   ro.case_file = o.case_file;
   ro.out_dir = dir;
+  ro.overwrite = true;  // the point's folder is the sweep's own: a re-run replaces it
   ro.overrides = r.point.overrides;
   ro.quiet = true;
   ro.render = false;

@@ -24,6 +24,8 @@ void ensure_writable_dir(const std::filesystem::path& dir0) {
     throw IoError(fmt::format("output folder '{}': {}", dir.string(), why));
   };
   std::error_code ec;
+  if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec))
+    throw IoError(fmt::format("output folder '{}' is a file, not a folder", dir.string()));
   std::filesystem::create_directories(dir, ec);
   if (ec) fail(ec.message());
   if (!std::filesystem::is_directory(dir, ec)) fail("not a directory");

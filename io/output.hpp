@@ -22,7 +22,8 @@ class IoError : public std::runtime_error {
 };
 
 // Creates `dir` (and parents) if needed and checks that a file can be created in it.
-// Throws IoError("output folder '...': <reason>") otherwise.
+// Throws IoError("output folder '...': <reason>") otherwise, or "output folder '...' is a file, not
+// a folder" when `dir` names an existing file.
 void ensure_writable_dir(const std::filesystem::path& dir);
 
 // Calls write(tmp) with a temporary path beside `target`, then renames tmp onto target, so a killed
