@@ -103,8 +103,10 @@ TEST(RenderCommand, ReRendersEverySavedOutputOfACavityRun) {
   o.overrides = {"render.width=512", "render.height=512"};
   ASSERT_EQ(render_quietly(o), sph::app::kOk);
 
-  // One frame per .vtu, named after its step as the run loop names them.
-  const auto frames = files_like(out / "frames", "frame_", ".png");
+  // One frame per .vtu, named after its step as the run loop names them, in OUT/rendered (the
+  // run's own OUT/frames are left alone).
+  EXPECT_FALSE(fs::exists(out / "frames"));
+  const auto frames = files_like(out / "rendered", "frame_", ".png");
   ASSERT_EQ(frames.size(), vtus.size());
   for (std::size_t k = 0; k < vtus.size(); ++k) {
     const std::string step = vtus[k].stem().string().substr(std::string("particles_").size());
@@ -142,6 +144,40 @@ TEST(RenderCommand, EveryNthOutputIntoAnotherFolderThroughTheCommandLine) {
     EXPECT_EQ(image.width, 256);
     sph::render::testing::expect_not_blank(image, f.string());
   }
+}
+
+// A second rendering into a folder of frames replaces them, saying so: the folder then holds this
+// rendering only (no stale frame of another step), and a user's other files stay.
+TEST(RenderCommand, ReplacesTheEarlierFramesOfItsFolderAndSaysSo) {
+  const fs::path d = copy_of_output("replace");
+  const fs::path frames = d / "frames";  // as if the run had rendered its own frames
+  fs::create_directories(frames);
+  fs::copy_file(d / "case.toml", frames / "frame_999999.png");
+  { std::ofstream(frames / "notes.txt") << "the user's\n"; }
+  RenderCommandOptions o;
+  o.out_dir = d;
+  o.frames_dir = frames;
+  o.overrides = {"render.width=128", "render.height=128"};
+  ::testing::internal::CaptureStdout();
+  const int status = sph::app::render_output(o);
+  const std::string said = ::testing::internal::GetCapturedStdout();
+  ASSERT_EQ(status, sph::app::kOk);
+  EXPECT_NE(said.find("replacing the 1 earlier frame in " + frames.string()), std::string::npos)
+      << said;
+  EXPECT_FALSE(fs::exists(frames / "frame_999999.png"));
+  EXPECT_TRUE(fs::exists(frames / "notes.txt"));
+  EXPECT_EQ(files_like(frames, "frame_", ".png").size(), 3u);
+}
+
+// A frames folder that is a file: one error line naming it, status 2.
+TEST(RenderCommand, FramesPathThatIsAFileIsStatusTwo) {
+  const fs::path d = copy_of_output("frames-file");
+  { std::ofstream(d / "rendered") << "a file\n"; }
+  RenderCommandOptions o;
+  o.out_dir = d;
+  std::string err;
+  EXPECT_EQ(render_quietly(o, &err), sph::app::kBadInput);
+  expect_one_error_line(err, "output folder '" + (d / "rendered").string() + "' is a file");
 }
 
 TEST(RenderCommand, CorruptVtuIsStatusTwoWithOneClearLine) {

@@ -448,6 +448,7 @@ TEST(BadInputCorpusFiles, CoverTheListedProblems) {
                             "missing-end-time",
                             "spacing-does-not-divide-domain",
                             "out-under-regular-file",
+                            "out-holds-another-run",
                             "missing-case-file",
                             "set-unknown-key",
                             "set-bad-value",
