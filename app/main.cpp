@@ -28,8 +28,12 @@ struct RunCommand {
                     "Override a case key: --set fluid.viscosity=0.01 (repeatable)")
         ->take_all();
     cmd->add_flag("--quiet,-q", opt.quiet, "Print only warnings, errors and the final summary");
-    cmd->add_option("--restart", restart,
-                    "Continue the run saved in this checkpoint (checkpoint.h5)");
+    auto* restart_option = cmd->add_option(
+        "--restart", restart, "Continue the run saved in this checkpoint (checkpoint.h5)");
+    cmd->add_flag("--force-restart", opt.force_restart,
+                  "With --restart: continue even with a case that changes the run (physics, "
+                  "resolution, scheme, ...), not only its end, output or pictures")
+        ->needs(restart_option);
     cmd->add_flag("--no-render", no_render, "Write no PNG frames or charts");
   }
   int execute() {

@@ -38,8 +38,9 @@ struct RunEnd {
 
 // The loop calls each observer in the order of its list, event by event: on_start then (on a
 // fresh run) on_output for the state the run starts from; after every step on_step then, when the
-// step landed on an output instant, on_output; after the last step on_output (unless that state
-// was output already) then on_finish; or on_blow_up when a step failed its checks.
+// step landed on an output instant, on_output; before a step shortened only to land on the end time
+// (an instant a longer run does not land on) on_end_step; after the last step on_output (unless
+// that state was output already) then on_finish; or on_blow_up when a step failed its checks.
 template <int D>
 class RunObserver {
  public:
@@ -47,6 +48,7 @@ class RunObserver {
   virtual void on_start(const Solver<D>&) {}
   virtual void on_step(const Solver<D>&, double /*dt*/) {}
   virtual void on_output(const Solver<D>&) {}
+  virtual void on_end_step(const Solver<D>&) {}
   virtual void on_finish(const Solver<D>&, const RunEnd&) {}
   virtual void on_blow_up(const Solver<D>&, const BlowUp&) {}
 };

@@ -2,6 +2,7 @@
 
 #include "cli.hpp"
 #include "interrupt.hpp"
+#include "restart_rules.hpp"
 #include "run_loop.hpp"
 #include "run_observers.hpp"
 
@@ -117,6 +118,11 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   if (opt.restart) restart = io::read_checkpoint(*opt.restart);
   const auto solver_ptr = solver_for_run<D>(cfg, scene, opt, restart);
   Solver<D>& solver = *solver_ptr;
+  std::vector<CaseChange> same_run_changes;
+  if (restart) {
+    same_run_changes = check_restart_case(cfg, *restart, opt);
+    refuse_nothing_to_run(*restart, opt, scene.end_time, scene.max_steps);
+  }
   refuse_endless(cfg, scene, solver);
   io::ensure_writable_dir(out);
   io::write_text_atomic(out / "case.toml", cfg.to_toml());
@@ -125,15 +131,16 @@ int run_dim(const io::Config& cfg, const RunOptions& opt) {
   warn_dt(solver);
 
   SeriesObserver<D> series(ctx, solver);
-  DiagnosticsObserver<D> diagnostics(ctx);
-  if (restart && restart->case_text != cfg.to_toml())
-    warn(fmt::format("the case differs from the one saved in {}; continuing with the current case",
-                     opt.restart->string()));
-  if (restart && !opt.quiet)
+  DiagnosticsObserver<D> diagnostics(ctx, solver);
+  if (restart && !opt.quiet) {
     fmt::print(
         "sph: restarting from {} at step {}, t = {:.6g} (the scene's comparison covers the "
         "restarted part only)\n",
         opt.restart->string(), solver.step_count(), solver.time());
+    if (!same_run_changes.empty())
+      fmt::print("sph: the case differs from the saved one in keys that keep the run: {}\n",
+                 describe_changes(same_run_changes));
+  }
   ProgressObserver<D> progress(ctx);
   CheckpointObserver<D> checkpoints(ctx);
   FrameObserver<D> frames(ctx);

@@ -53,13 +53,18 @@ class OutputInstants {
 
   // The step dt from `time`, shortened so as not to pass the next instant or the end time.
   double clip(double time, double dt) {
-    double target = t_end_;
+    double instant = INFINITY;  // the next output or analysis instant
     while (next_extra_ < extra_.size() && extra_[next_extra_] <= time * (1 + 1e-12)) ++next_extra_;
-    if (next_extra_ < extra_.size()) target = std::min(target, extra_[next_extra_]);
-    if (outputs_.interval > 0) target = std::min(target, outputs_.next_time);
+    if (next_extra_ < extra_.size()) instant = extra_[next_extra_];
+    if (outputs_.interval > 0) instant = std::min(instant, outputs_.next_time);
+    const double target = std::min(t_end_, instant), natural = dt;
     if (time + dt > target * (1 - 1e-12)) dt = target - time;
+    shortened_for_end_ = dt != natural && t_end_ < instant;
     return dt;
   }
+  // Whether the last clip() changed the step only to land on the end time, which a longer run
+  // (a later time.end) does not land on.
+  bool shortened_for_end() const { return shortened_for_end_; }
   // Whether the state after a step of dt, at `time` and `step`, is an output instant.
   bool due(double time, long step, double dt) {
     bool d = outputs_.due(time, step, dt);
@@ -84,6 +89,7 @@ class OutputInstants {
   std::size_t next_extra_ = 0;
   double t_end_;
   long last_output_step_ = -1;
+  bool shortened_for_end_ = false;
 };
 
 // The steady-state stop: the relative change rate of the kinetic energy, |dKE/dt| / KE, measured
@@ -139,6 +145,8 @@ int run_loop(Solver<D>& solver, const RunContext<D>& ctx, OutputInstants& instan
         break;
       }
       const double dt = instants.clip(s.time(), s.next_dt());
+      if (instants.shortened_for_end())
+        for (auto* o : observers) o->on_end_step(s);
       solver.step(dt);
       const bool output = instants.due(s.time(), s.step_count(), dt);
       for (auto* o : observers) {

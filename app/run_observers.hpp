@@ -50,18 +50,20 @@ class ProgressObserver final : public RunObserver<D> {
   std::optional<Progress> progress_;
 };
 
+// The file (diagnostics.csv) with its header and the rows up to `step` only: a restart from that
+// step keeps what the run it continues computed before it and computes the rest again.
+std::filesystem::path keep_rows_up_to(const std::filesystem::path& file, long step);
+
 // diagnostics.csv: a row every output.diagnostics_every steps, at the start of a fresh run, at the
-// end and after a blow-up (the state the failed step started from); a restart appends.
+// end and after a blow-up (the state the failed step started from). A restart appends only the
+// states it computed, from its first one on without the earlier run's rows after its checkpoint.
 template <int D>
 class DiagnosticsObserver final : public RunObserver<D> {
  public:
-  explicit DiagnosticsObserver(const RunContext<D>& ctx)
+  DiagnosticsObserver(const RunContext<D>& ctx, const Solver<D>& s)
       : ctx_(ctx),
         every_(static_cast<long>(ctx.cfg.get_int("output.diagnostics_every"))),
-        log_(ctx.out / "diagnostics.csv",
-             {"step", "time", "dt", "kinetic_energy", "density_rms", "divergence_rms",
-              "wall_seconds", "mesh_density_rms", "max_speed"},
-             /*append=*/ctx.restarted) {}
+        start_step_(s.step_count()) {}
   void on_start(const Solver<D>& s) override {
     if (!ctx_.restarted) row(s);
   }
@@ -69,30 +71,61 @@ class DiagnosticsObserver final : public RunObserver<D> {
     if (s.step_count() % every_ == 0) row(s);
   }
   void on_finish(const Solver<D>& s, const RunEnd&) override {
-    if (s.step_count() % every_ != 0) row(s);
+    if (s.step_count() % every_ != 0 && computed(s)) row(s);
   }
-  void on_blow_up(const Solver<D>& s, const BlowUp&) override { row(s); }
+  void on_blow_up(const Solver<D>& s, const BlowUp&) override {
+    if (computed(s)) row(s);
+  }
 
  private:
   void row(const Solver<D>& s) {
+    // Opened at the first row, so that a restart that computes nothing leaves the file as it was.
+    if (!log_) {
+      const auto file = ctx_.out / "diagnostics.csv";
+      log_.emplace(ctx_.restarted ? keep_rows_up_to(file, start_step_) : file,
+                   std::vector<std::string>{"step", "time", "dt", "kinetic_energy", "density_rms",
+                                            "divergence_rms", "wall_seconds", "mesh_density_rms",
+                                            "max_speed"},
+                   /*append=*/ctx_.restarted);
+    }
     const auto& d = s.diagnostics();
-    log_.row({static_cast<double>(s.step_count()), s.time(), s.last_dt(), d.kinetic_energy,
-              d.density_rms, s.divergence_rms(), ctx_.seconds(), s.mesh_density_rms(),
-              d.max_speed});
+    log_->row({static_cast<double>(s.step_count()), s.time(), s.last_dt(), d.kinetic_energy,
+               d.density_rms, s.divergence_rms(), ctx_.seconds(), s.mesh_density_rms(),
+               d.max_speed});
+  }
+  // Whether this run computed the state (a restart did not compute the one it starts from).
+  bool computed(const Solver<D>& s) const {
+    return !ctx_.restarted || s.step_count() != start_step_;
   }
   const RunContext<D>& ctx_;
   long every_;
-  io::CsvLog log_;
+  long start_step_;
+  std::optional<io::CsvLog> log_;
 };
 
+// The .vtu files that out/particles.pvd lists after `time`, removed: a restart from `time`
+// computes those states again (or states off its steps), once it has computed its first step.
+void remove_vtus_after(const std::filesystem::path& out, double time);
+// The same for the frames (out/frames/frame_<step>.png) after `step`.
+void remove_frames_after(const std::filesystem::path& out, long step);
+
 // particles_<step>.vtu at every output instant, listed in particles.pvd (output.vtu = false: none);
-// a restart keeps the entries of the .pvd up to its time.
+// a restart keeps the entries of the .pvd up to its time and, after its first step, removes the
+// later files.
 template <int D>
 class SeriesObserver final : public RunObserver<D> {
  public:
   SeriesObserver(const RunContext<D>& ctx, const Solver<D>& s)
-      : ctx_(ctx), vtu_(ctx.cfg.get_bool("output.vtu")), pvd_(ctx.out / "particles.pvd") {
+      : ctx_(ctx),
+        vtu_(ctx.cfg.get_bool("output.vtu")),
+        pvd_(ctx.out / "particles.pvd"),
+        start_time_(s.time()),
+        superseded_(ctx.restarted) {
     if (ctx.restarted) pvd_.keep_existing_up_to(s.time());
+  }
+  void on_step(const Solver<D>&, double) override {
+    if (superseded_) remove_vtus_after(ctx_.out, start_time_);
+    superseded_ = false;
   }
   void on_output(const Solver<D>& s) override {
     if (!vtu_) return;
@@ -105,27 +138,40 @@ class SeriesObserver final : public RunObserver<D> {
   const RunContext<D>& ctx_;
   bool vtu_;
   io::PvdSeries pvd_;
+  double start_time_;
+  bool superseded_;  // a restart's later files, not yet removed
 };
 
 // checkpoint.h5 every output.checkpoint_every steps and at the end (also of an interrupted run).
+// A run whose last step was shortened only to land on time.end saves at the end the state before
+// that step, the last of its natural step sequence, so that a restart with a later time.end takes
+// the steps a run straight to it takes, bit for bit.
 template <int D>
 class CheckpointObserver final : public RunObserver<D> {
  public:
   explicit CheckpointObserver(const RunContext<D>& ctx)
       : ctx_(ctx), every_(static_cast<long>(ctx.cfg.get_int("output.checkpoint_every"))) {}
   void on_step(const Solver<D>& s, double) override {
-    if (every_ > 0 && s.step_count() % every_ == 0) write(s);
+    if (every_ > 0 && s.step_count() % every_ == 0) io::write_checkpoint(file(), of(s));
   }
-  void on_finish(const Solver<D>& s, const RunEnd&) override { write(s); }
+  void on_end_step(const Solver<D>& s) override {
+    before_end_step_ = of(s);
+    end_step_ = s.step_count() + 1;
+  }
+  void on_finish(const Solver<D>& s, const RunEnd&) override {
+    io::write_checkpoint(
+        file(), before_end_step_ && s.step_count() == end_step_ ? *before_end_step_ : of(s));
+  }
 
  private:
-  void write(const Solver<D>& s) {
-    io::write_checkpoint(
-        ctx_.out / "checkpoint.h5",
-        io::to_checkpoint(s.state(), ctx_.cfg.get_string("case.name"), ctx_.cfg.to_toml()));
+  std::filesystem::path file() const { return ctx_.out / "checkpoint.h5"; }
+  io::Checkpoint of(const Solver<D>& s) const {
+    return io::to_checkpoint(s.state(), ctx_.cfg.get_string("case.name"), ctx_.cfg.to_toml());
   }
   const RunContext<D>& ctx_;
   long every_;
+  std::optional<io::Checkpoint> before_end_step_;  // the state before the shortened last step
+  long end_step_ = -1;                             // the step count after it
 };
 
 // frames/frame_<step>.png (2-D, unless --no-render): every render.every steps and render.interval
@@ -143,8 +189,11 @@ class FrameObserver final : public RunObserver<D> {
   void on_start(const Solver<D>& s) override {
     schedule_.start(s.time());
     if (!ctx_.restarted && scheduled()) render(s);
+    start_step_ = s.step_count();
   }
   void on_step(const Solver<D>& s, double dt) override {
+    if (ctx_.restarted && s.step_count() == start_step_ + 1)
+      remove_frames_after(ctx_.out, start_step_);
     if (schedule_.due(s.time(), s.step_count(), dt)) render(s);
   }
   void on_finish(const Solver<D>& s, const RunEnd& end) override {
@@ -173,6 +222,7 @@ class FrameObserver final : public RunObserver<D> {
   bool wanted_;
   std::unique_ptr<render::FrameRenderer> renderer_;
   long last_step_ = -1;
+  long start_step_ = 0;
   double seconds_ = 0;
 };
 
@@ -215,7 +265,7 @@ std::string restart_command(const RunOptions& o, const std::filesystem::path& ch
 // "  wall time by part (...)": the parts of the steps that took any time, largest first.
 std::string time_breakdown(const StepTimings& t, double wall);
 // The hint after a blow-up: what to change for the check that failed.
-std::string blow_up_remedy(const BlowUp& b);
+std::string blow_up_remedy(const BlowUp& b, Scheme scheme);
 
 // blowup_particles.csv: id, position, velocity, density and pressure of (at most 10000 of) the
 // particles that failed the check.
@@ -280,7 +330,7 @@ class ReportObserver final : public RunObserver<D> {
   void on_blow_up(const Solver<D>& s, const BlowUp& b) override {
     error(b.what());
     hint(fmt::format("the step failed the '{}' check; {}. The last good output is kept in {}",
-                     b.check, blow_up_remedy(b), ctx_.out.string()));
+                     b.check, blow_up_remedy(b, ctx_.scene.params.scheme), ctx_.out.string()));
     write_offenders(ctx_.out / "blowup_particles.csv", s, b);
   }
 

@@ -15,6 +15,7 @@ struct RunOptions {
   bool quiet = false;
   bool render = true;                            // --no-render turns frames and charts off
   std::optional<std::filesystem::path> restart;  // --restart checkpoint.h5: continue that run
+  bool force_restart = false;  // --force-restart: even with a case that changes the run
 };
 
 }  // namespace sph::app
