@@ -16,6 +16,7 @@ struct RunOptions {
   bool overwrite = false;  // --overwrite: replace the project's files of an earlier run in out_dir
   bool render = true;      // --no-render turns frames and charts off
   std::optional<std::filesystem::path> restart;  // --restart checkpoint.h5: continue that run
+  bool force_restart = false;  // --force-restart: even with a case that changes the run
 };
 
 }  // namespace sph::app
