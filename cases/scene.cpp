@@ -242,6 +242,11 @@ Layout<D> build_layout(const io::Config& cfg, SolverParams<D>& p) {
   lay.kind = cfg.get_string("particles.layout");
   double dx = cfg.get_float("particles.spacing");
   lay.count = static_cast<long>(cfg.get_int("particles.count"));
+  if (dx > 0 && lay.count > 0)
+    case_error(cfg, "particles.count",
+               fmt::format("contradicts particles.spacing: give one of them (particles.count = {} "
+                           "and particles.spacing = {} are both set; the other stays 0)",
+                           lay.count, dx));
   if (dx <= 0 && lay.count <= 0)
     case_error(cfg, "particles.spacing", "give a spacing > 0 or particles.count > 0");
   lay.spacing_key = dx > 0 ? "particles.spacing" : "particles.count";
@@ -462,8 +467,9 @@ Particles<D> build_particles(const io::Config& cfg, const Box<D>& domain, const 
 }
 
 // [physics]: the body force, constant or a field (its largest value on the initial particles at
-// t = 0 standing for |g|), and the velocity scale (given, else the walls' and inlets' speed, else
-// from g).
+// t = 0 standing for |g|), and the velocity scale (given, else the largest of the walls', the
+// inlets' and the initial particles' speeds, else from g: sqrt(g L), at most the viscous
+// g L^2 / (8 nu) of a channel).
 template <int D>
 void build_physics(const io::Config& cfg, const ExpressionContext& spacetime,
                    const Particles<D>& particles, double wall_speed, SolverParams<D>& p) {
@@ -489,7 +495,9 @@ void build_physics(const io::Config& cfg, const ExpressionContext& spacetime,
   }
   double u_scale = cfg.get_float("physics.velocity_scale");
   if (u_scale <= 0) {
+    // The largest speed the case gives: its walls', its inlets' and its initial particles'.
     u_scale = wall_speed;
+    for (const auto& u : particles.u) u_scale = std::max(u_scale, u.norm());
     const double g = p.gravity.norm();
     if (u_scale <= 0 && g > 0) {
       const double l = p.domain.extent().minCoeff();
@@ -510,9 +518,11 @@ void build_scheme(const io::Config& cfg, double dx, SolverParams<D>& p) {
   p.sound_speed = cfg.get_float("scheme.sound_speed");
   if (p.scheme == Scheme::Wcsph && p.sound_speed <= 0) {
     if (p.velocity_scale <= 0)
-      case_error(cfg, "scheme.sound_speed",
-                 "wcsph needs a sound speed: no velocity scale to derive it from (set it, or "
-                 "physics.velocity_scale)");
+      case_error(cfg, "scheme.name",
+                 "wcsph needs a sound speed, and the case gives no speed to derive it from (no "
+                 "moving wall, inlet profile, initial velocity or body force): set "
+                 "scheme.sound_speed (about 10 x the largest expected speed) or "
+                 "physics.velocity_scale");
     p.sound_speed = 10.0 * p.velocity_scale;
   }
   if (!std::isfinite(p.sound_speed * p.sound_speed))

@@ -171,11 +171,14 @@ void add_domain_and_boundaries(io::Schema& s) {
 void add_particles(io::Schema& s) {
   const SolverParams<2>& defaults = solver_defaults();
   s.add(num("particles.spacing", 0.0, "m",
-            "Initial particle spacing dx; 0 derives it from particles.count.", 0.0))
-      .add(integer("particles.count", 0,
-                   "Number of particles (random layout) or of lattice cells over the domain volume "
-                   "(the spacing is then (volume/count)^(1/D)); 0: from the spacing.",
-                   0))
+            "Initial particle spacing dx; 0 derives it from particles.count (give one of the two).",
+            0.0))
+      .add(integer(
+          "particles.count", 0,
+          "Number of particles (random layout) or of lattice cells over the domain volume "
+          "(the spacing is then (volume/count)^(1/D)); 0: from the spacing. Give the spacing or "
+          "the count, not both.",
+          0))
       .add(text("particles.layout", "lattice",
                 "Initial positions: lattice (cell centres of a regular grid of spacing dx), random "
                 "(uniform pseudo-random) or jittered (one particle per lattice cell, displaced at "
@@ -248,7 +251,10 @@ void add_physics(io::Schema& s) {
       .add(num("physics.velocity_scale", defaults.velocity_scale, "m/s",
                "Expected maximum speed (lid speed, centre-line velocity); used by the CFL limit "
                "before the flow has developed, by the default sound speed and by the blow-up "
-               "check. 0: derived from the walls' speeds.",
+               "check. 0: the largest speed the case gives (moving walls, inlet profiles over "
+               "their face, the initial velocity over the initial particles), else from the body "
+               "force: sqrt(|g| L) over the domain's smallest size L, at most the channel's "
+               "|g| L^2 / (8 nu).",
                0.0));
 }
 

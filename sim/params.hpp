@@ -30,7 +30,7 @@ struct SolverParams {
   // The fluids by phase index; empty: one fluid with rho0 and nu. When given, rho0 and nu above
   // are those of phase 0.
   std::vector<PhaseParams> phases{};
-  Scheme scheme = Scheme::Wcsph;
+  Scheme scheme = Scheme::ProjectionDensity;
   Eos eos = Eos::Tait;
   double sound_speed = 0.0;  // wcsph only
   double tait_gamma = 7.0;

@@ -283,5 +283,46 @@ TEST(Scene, DampingRegionEmptiesOneCellOfWidth2h) {
   EXPECT_EQ(with_region.particles.m[0], full.particles.m[0]);
 }
 
+// A case without [scheme] runs the paper's scheme (projection-density), the schema's default and
+// SolverParams' own.
+TEST(Scene, DefaultSchemeIsProjectionDensity) {
+  const auto cfg = io::Config::parse(kBox, "case.toml", case_schema());
+  EXPECT_EQ(build_scene<2>(cfg).params.scheme, Scheme::ProjectionDensity);
+  EXPECT_EQ(SolverParams<2>{}.scheme, Scheme::ProjectionDensity);
+}
+
+// Without physics.velocity_scale the velocity scale is the largest speed the case gives: a wall's,
+// an inlet's, the initial particles'; else sqrt(g L) capped by the viscous g L^2 / (8 nu).
+TEST(Scene, VelocityScaleFromWhatTheCaseSays) {
+  EXPECT_EQ(scene("").params.velocity_scale, 0.0);
+  EXPECT_DOUBLE_EQ(scene("[boundary.y_hi]\nvelocity = [2.0, 0.0]\n").params.velocity_scale, 2.0);
+  EXPECT_NEAR(scene("[initial]\nvelocity = [\"3*x\", \"0\"]\n").params.velocity_scale, 2.85,
+              1e-12);  // the largest x of a particle is 0.95
+  const auto g = scene("[physics]\nbody_force = [0.0, -1.0]\n").params;
+  EXPECT_DOUBLE_EQ(g.velocity_scale, std::min(1.0, 1.0 / (8.0 * 0.1)));
+  EXPECT_DOUBLE_EQ(
+      scene("[physics]\nbody_force = [0.0, -1.0]\nvelocity_scale = 0.5\n").params.velocity_scale,
+      0.5);
+  const std::string inlet =
+      "[boundary.x_lo]\nkind = \"inlet\"\nprofile = [\"4*y*(1-y)\", \"0\"]\n"
+      "[boundary.x_hi]\nkind = \"outlet\"\n";
+  EXPECT_DOUBLE_EQ(scene(inlet).params.velocity_scale, 1.0);
+}
+
+// wcsph without a sound speed or anything to derive it from names the keys that give one.
+TEST(Scene, WcsphWithoutASpeedNamesTheKeysToSet) {
+  const std::string msg = error_of("", {"scheme.name=wcsph", "scheme.sound_speed=0"});
+  EXPECT_HAS(msg, "key 'scheme.name'");
+  EXPECT_HAS(msg, "scheme.sound_speed");
+  EXPECT_HAS(msg, "physics.velocity_scale");
+}
+
+// Two keys that contradict each other are an error naming both.
+TEST(Scene, SpacingAndCountTogetherAreRefused) {
+  const std::string msg = error_of("", {"particles.count=400"});
+  EXPECT_HAS(msg, "key 'particles.count'");
+  EXPECT_HAS(msg, "particles.spacing");
+}
+
 }  // namespace
 }  // namespace sph::cases
