@@ -165,6 +165,8 @@ int check_dim(const io::Config& cfg) {
   fmt::print("time step: {} {:.4g}; {} steps to t = {:g}\n",
              scene.params.dt > 0 ? "fixed" : "automatic", s->next_dt(),
              static_cast<long>(std::ceil(scene.end_time / s->next_dt())), scene.end_time);
+  fmt::print("memory: about {:.0f} MiB ({:.0f} bytes per particle)\n",
+             scene.memory.bytes / (1024.0 * 1024.0), scene.memory.bytes_per_particle);
   warn_dt(*s);
   const auto counts = s->neighbour_counts();
   int mn = 1 << 30, mx = 0;

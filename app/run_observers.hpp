@@ -294,6 +294,8 @@ class ReportObserver final : public RunObserver<D> {
         "steps,{}\nsimulated_time,{:.17g}\nwall_seconds,{:.6g}\nrender_seconds,{:.6g}\n"
         "particles,{}\n",
         s.step_count(), s.time(), wall, render_seconds(), s.particles().size());
+    summary << fmt::format("bytes_per_particle,{:.6g}\nmemory_estimate_bytes,{:.6g}\n",
+                           ctx_.scene.memory.bytes_per_particle, ctx_.scene.memory.bytes);
     summary << fmt::format("wall_reflections,{}\n", s.wall_reflections());
     summary << fmt::format("poisson_cg_iterations,{}\n", s.poisson_cg_iterations());
     const auto& timing = s.timings();

@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <fstream>
+#include <numbers>
 #include <optional>
 #include <random>
 
@@ -222,6 +224,61 @@ double build_boundaries(const io::Config& cfg, const ExpressionContext& spacetim
   return wall_speed;
 }
 
+// The memory a run needs: a fixed part (the program and its libraries), per particle its arrays,
+// its neighbourhood's extended arrays and its share of the pair list (the neighbours within 2h),
+// and for the incompressible schemes per auxiliary-mesh cell the mesh fields and the Poisson
+// matrices' factor. The constants are peak resident sizes measured on lid-driven cavities at two
+// sizes (bench/results/history-defaults.md); the 3-D factor fills more per cell.
+template <int D>
+MemoryEstimate memory_estimate(double particles, double neighbours, double cells,
+                               bool incompressible) {
+  constexpr double kFixedBytes = 90.0 * 1024 * 1024, kParticleBytes = 480.0, kPairBytes = 16.0;
+  const double cell_bytes = D == 3 ? 9100.0 : 2400.0;
+  const double variable = particles * (kParticleBytes + kPairBytes * neighbours) +
+                          (incompressible ? cells * cell_bytes : 0.0);
+  return {particles > 0 ? variable / particles : 0.0, kFixedBytes + variable};
+}
+
+// The memory the system can still give (MemAvailable of /proc/meminfo), 0 when unknown.
+double available_memory_bytes() {
+  std::ifstream in("/proc/meminfo");
+  std::string name, unit;
+  double kib = 0.0;
+  while (in >> name >> kib >> unit)
+    if (name == "MemAvailable:") return kib * 1024.0;
+  return 0.0;
+}
+
+// The estimate of a scene of `particles` particles: the neighbours within 2h of a lattice of
+// spacing dx, the auxiliary mesh's cells over the domain.
+template <int D>
+MemoryEstimate scene_memory(const io::Config& cfg, double particles, double volume, double dx) {
+  const double support = 2.0 * cfg.get_float("particles.h_factor");  // 2h / dx
+  const double ball = D == 1   ? 2.0 * support
+                      : D == 2 ? std::numbers::pi * support * support
+                               : 4.0 / 3.0 * std::numbers::pi * support * support * support;
+  const double aux =
+      cfg.get_float("scheme.aux_spacing") > 0 ? cfg.get_float("scheme.aux_spacing") : dx;
+  const bool incompressible = *parse_scheme(cfg.get_string("scheme.name")) != Scheme::Wcsph;
+  return memory_estimate<D>(particles, ball, volume / std::pow(aux, D), incompressible);
+}
+
+// Refuses a scene that needs more than 90 % of the memory available, before its particles are
+// made (the allocation would otherwise end in std::bad_alloc, or in the system's swapping).
+template <int D>
+void refuse_too_large(const io::Config& cfg, const std::string& key, double particles,
+                      double volume, double dx) {
+  const MemoryEstimate m = scene_memory<D>(cfg, particles, volume, dx);
+  const double available = available_memory_bytes();
+  constexpr double kGiB = 1024.0 * 1024.0 * 1024.0;
+  if (available > 0 && m.bytes > 0.9 * available)
+    case_error(cfg, key,
+               fmt::format("the case needs about {:.3g} GiB of memory ({:.3g} particles, about "
+                           "{:.0f} bytes each), more than the machine can give (90 % of the "
+                           "{:.3g} GiB available): use a larger spacing",
+                           m.bytes / kGiB, particles, m.bytes_per_particle, available / kGiB));
+}
+
 // The size of the initial particles ([particles] before the positions).
 template <int D>
 struct Layout {
@@ -230,6 +287,7 @@ struct Layout {
   long count = 0;           // particles.count (0: from the spacing)
   double volume = 1.0;      // of the domain
   std::string spacing_key;  // the key the spacing comes from, for messages
+  double wanted = 0.0;      // particles of the layout over the whole domain
 };
 
 // [particles]: spacing or count, refused when absurd or larger than the domain; the smoothing
@@ -259,6 +317,8 @@ Layout<D> build_layout(const io::Config& cfg, SolverParams<D>& p) {
   if (!(wanted <= kMaxParticles))
     case_error(cfg, lay.spacing_key,
                fmt::format("asks for {:.3g} particles (limit {:.0e})", wanted, kMaxParticles));
+  refuse_too_large<D>(cfg, lay.spacing_key, wanted, lay.volume, dx);
+  lay.wanted = wanted;
   for (int k = 0; k < D; ++k)
     if (ext[k] < dx)
       case_error(
@@ -578,6 +638,8 @@ Scene<D> build_scene(const io::Config& cfg) {
   sc.spacing = layout.dx;
   const std::vector<Fluid<D>> fluids = build_fluids<D>(cfg, ctx.space, p);
   sc.particles = build_particles<D>(cfg, p.domain, layout, fluids, ctx.space);
+  sc.memory =
+      scene_memory<D>(cfg, static_cast<double>(sc.particles.size()), layout.volume, layout.dx);
   build_physics<D>(cfg, ctx.spacetime, sc.particles, wall_speed, p);
   build_scheme<D>(cfg, layout.dx, p);
   build_time<D>(cfg, sc);

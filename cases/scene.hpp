@@ -8,6 +8,13 @@
 
 namespace sph::cases {
 
+// The memory a run is estimated to need (cases/scene.cpp, memory_estimate): in all and per
+// particle (without the program's fixed part).
+struct MemoryEstimate {
+  double bytes_per_particle = 0.0;
+  double bytes = 0.0;
+};
+
 template <int D>
 struct Scene {
   std::string name;
@@ -17,6 +24,7 @@ struct Scene {
   double end_time = 0.0;
   long max_steps = 0;
   double steady_tolerance = 0.0;
+  MemoryEstimate memory;  // of the initial particles
 };
 
 // Builds the scene of a case file whose `case.dimension` is D. Throws io::CaseError naming the

@@ -324,5 +324,15 @@ TEST(Scene, SpacingAndCountTogetherAreRefused) {
   EXPECT_HAS(msg, "particles.spacing");
 }
 
+// The memory estimate: the same bytes per particle at any size, the incompressible schemes' mesh
+// on top of wcsph's.
+TEST(Scene, MemoryEstimateIsFlatWithTheParticleCount) {
+  const auto coarse = scene("").memory, fine = scene("", {"particles.spacing=0.05"}).memory;
+  EXPECT_GT(coarse.bytes_per_particle, 0.0);
+  EXPECT_DOUBLE_EQ(coarse.bytes_per_particle, fine.bytes_per_particle);
+  EXPECT_GT(fine.bytes, coarse.bytes);
+  EXPECT_LT(scene("", {"scheme.name=wcsph"}).memory.bytes_per_particle, coarse.bytes_per_particle);
+}
+
 }  // namespace
 }  // namespace sph::cases
