@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -487,11 +488,52 @@ std::vector<std::int32_t> particle_phases(const io::Config& cfg,
   return phase;
 }
 
+// The fraction of the domain farther than the kernel support 2h from every particle (in the
+// maximum norm, on cells of size dx): particles.region may leave gaps the particles close (the 1-D
+// damping case's one of width 2h), but not a free surface, which the method does not model yet.
+template <int D>
+double uncovered_fraction(const Box<D>& domain, double dx, double h, const std::vector<Vec<D>>& r) {
+  std::array<long, D> n{};
+  long total = 1;
+  for (int k = 0; k < D; ++k) {
+    n[k] = std::max(1L, std::lround(std::ceil(domain.extent()[k] / dx - 1e-6)));
+    total *= n[k];
+  }
+  auto cell_of = [&](const Vec<D>& x) {
+    long c = 0, stride = 1;
+    for (int k = 0; k < D; ++k) {
+      const long ik = static_cast<long>(std::floor((x[k] - domain.lo[k]) / dx));
+      c += std::clamp(ik, 0L, n[k] - 1) * stride;
+      stride *= n[k];
+    }
+    return c;
+  };
+  std::vector<char> covered(static_cast<std::size_t>(total), 0);
+  for (const auto& x : r) covered[static_cast<std::size_t>(cell_of(x))] = 1;
+  // Dilate by the support, one axis after the other (a box of half-width 2h / dx cells).
+  const long reach = static_cast<long>(std::floor(2.0 * h / dx));
+  long stride = 1;
+  for (int k = 0; k < D; ++k) {
+    std::vector<char> next(covered.size(), 0);
+    for (long c = 0; c < total; ++c) {
+      if (!covered[static_cast<std::size_t>(c)]) continue;
+      const long ik = (c / stride) % n[k];
+      for (long j = std::max(0L, ik - reach); j <= std::min(n[k] - 1, ik + reach); ++j)
+        next[static_cast<std::size_t>(c + (j - ik) * stride)] = 1;
+    }
+    covered.swap(next);
+    stride *= n[k];
+  }
+  const auto empty = std::count(covered.begin(), covered.end(), 0);
+  return static_cast<double>(empty) / static_cast<double>(total);
+}
+
 // The initial particles: the layout within particles.region, each of its fluid, with the masses
 // of equal volumes and the velocity of [initial].
 template <int D>
-Particles<D> build_particles(const io::Config& cfg, const Box<D>& domain, const Layout<D>& lay,
-                             const std::vector<Fluid<D>>& fluids, const ExpressionContext& space) {
+Particles<D> build_particles(const io::Config& cfg, const Box<D>& domain, double h,
+                             const Layout<D>& lay, const std::vector<Fluid<D>>& fluids,
+                             const ExpressionContext& space) {
   std::optional<ScalarExpression> region;
   if (const std::string& r = cfg.get_string("particles.region"); !r.empty())
     region.emplace(r, space, "particles.region");
@@ -505,6 +547,14 @@ Particles<D> build_particles(const io::Config& cfg, const Box<D>& domain, const 
                              region->text(), n_layout));
   }
   if (pos.empty()) case_error(cfg, "particles.spacing", "the scene has no particles");
+  if (region)
+    if (const double empty = uncovered_fraction<D>(domain, lay.dx, h, pos); empty > 0.0)
+      case_error(cfg, "particles.region",
+                 fmt::format("the fluid fills part of the domain ({:.3g} % of it is farther than "
+                             "the kernel support 2h from every particle): free surfaces are not "
+                             "supported yet; fill the domain, or use several fluids ([fluid2] "
+                             "... with their regions)",
+                             100.0 * empty));
   const std::vector<std::int32_t> phase = particle_phases<D>(cfg, fluids, pos);
 
   // Equal volumes; the total mass is that of the domain filled, as if the hole (or what the region
@@ -637,7 +687,7 @@ Scene<D> build_scene(const io::Config& cfg) {
   const Layout<D> layout = build_layout<D>(cfg, p);
   sc.spacing = layout.dx;
   const std::vector<Fluid<D>> fluids = build_fluids<D>(cfg, ctx.space, p);
-  sc.particles = build_particles<D>(cfg, p.domain, layout, fluids, ctx.space);
+  sc.particles = build_particles<D>(cfg, p.domain, p.h, layout, fluids, ctx.space);
   sc.memory =
       scene_memory<D>(cfg, static_cast<double>(sc.particles.size()), layout.volume, layout.dx);
   build_physics<D>(cfg, ctx.spacetime, sc.particles, wall_speed, p);

@@ -149,21 +149,20 @@ TEST(Scene, RandomLayoutMassesAreDensityTimesVolumeOverCount) {
 
 TEST(Scene, ParticlesRegionLeavesTheRestOfTheLayoutUnchanged) {
   const auto all = scene("", {"particles.layout=jittered"});
-  const auto disc =
-      scene("", {"particles.layout=jittered", "particles.region=(x-0.5)^2 + (y-0.5)^2 < 0.1"});
+  const auto holed =
+      scene("", {"particles.layout=jittered", "particles.region=(x-0.5)^2 + (y-0.5)^2 > 0.01"});
   std::size_t j = 0;
   for (std::size_t a = 0; a < all.particles.size(); ++a) {
     const Vec<2> x = all.particles.r[a];
-    if (!((x[0] - 0.5) * (x[0] - 0.5) + (x[1] - 0.5) * (x[1] - 0.5) < 0.1)) continue;
-    ASSERT_LT(j, disc.particles.size());
-    EXPECT_EQ(disc.particles.r[j], x);  // same random displacements
-    EXPECT_EQ(disc.particles.id[j], static_cast<std::int64_t>(j));
-    EXPECT_EQ(disc.particles.m[j], all.particles.m[a]);
+    if (!((x[0] - 0.5) * (x[0] - 0.5) + (x[1] - 0.5) * (x[1] - 0.5) > 0.01)) continue;
+    ASSERT_LT(j, holed.particles.size());
+    EXPECT_EQ(holed.particles.r[j], x);  // same random displacements
+    EXPECT_EQ(holed.particles.id[j], static_cast<std::int64_t>(j));
+    EXPECT_EQ(holed.particles.m[j], all.particles.m[a]);
     ++j;
   }
-  EXPECT_EQ(j, disc.particles.size());
-  EXPECT_GT(j, 20u);
-  EXPECT_LT(j, 50u);
+  EXPECT_EQ(j, holed.particles.size());
+  EXPECT_EQ(j, all.particles.size() - 4);  // the hole of radius dx holds the 4 central ones
 }
 
 TEST(Scene, InitialVelocityExpression) {
@@ -332,6 +331,17 @@ TEST(Scene, MemoryEstimateIsFlatWithTheParticleCount) {
   EXPECT_DOUBLE_EQ(coarse.bytes_per_particle, fine.bytes_per_particle);
   EXPECT_GT(fine.bytes, coarse.bytes);
   EXPECT_LT(scene("", {"scheme.name=wcsph"}).memory.bytes_per_particle, coarse.bytes_per_particle);
+}
+
+// A fluid that fills part of the domain (a dam break's column) has a free surface, which the
+// method does not model yet: refused, whatever the scheme; a gap the particles close is not.
+TEST(Scene, FluidFillingPartOfTheDomainIsRefused) {
+  for (const char* scheme : {"scheme.name=projection-density", "scheme.name=wcsph"}) {
+    const std::string msg = error_of("", {scheme, "particles.region=x < 0.4 && y < 0.6"});
+    EXPECT_HAS(msg, "key 'particles.region'");
+    EXPECT_HAS(msg, "free surfaces are not supported yet");
+  }
+  EXPECT_EQ(error_of("", {"particles.region=abs(x - 0.5) > 0.1"}), "");  // a gap of 2h
 }
 
 }  // namespace
