@@ -157,6 +157,7 @@ int check_dim(const io::Config& cfg) {
   } catch (const std::invalid_argument& e) {
     throw io::CaseError(fmt::format("{}: {}", cfg.origin(), e.what()));
   }
+  refuse_endless(cfg, scene, *s);  // as sph run would
   const auto l = s->limits();
   fmt::print("case '{}': {}-D, {} particles, dx = {:.4g}, h = {:.4g}, scheme {}\n", scene.name, D,
              s->particles().size(), scene.spacing, scene.params.h, to_string(scene.params.scheme));
