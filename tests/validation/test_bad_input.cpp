@@ -455,12 +455,62 @@ TEST(BadInputCorpusFiles, CoverTheListedProblems) {
                             "binary-garbage",
                             "huge-number",
                             "nan-viscosity",
-                            "inf-end-time"};
+                            "inf-end-time",
+                            "spacing-and-count",
+                            "wcsph-without-speed",
+                            "memory-too-large",
+                            "dam-break-projection-density",
+                            "dam-break-wcsph"};
   for (const char* name : required) {
     EXPECT_TRUE(
         std::any_of(all.begin(), all.end(), [&](const BadCase& c) { return c.name == name; }))
         << "missing corpus file tests/badinput/" << name << ".toml";
   }
+}
+
+// The memory a case needs: said by sph check, written to summary.csv; the 1e-4 spacing
+// (1e8 particles) refused quickly with exit 2 instead of std::bad_alloc.
+TEST(MemoryEstimate, CheckSaysItAndTheSummaryHoldsIt) {
+  const fs::path scratch = sph::testing::fresh_dir("memory-estimate");
+  fs::create_directories(scratch);
+  const std::string case_file =
+      (sph::testing::source_dir() / "cases" / "cavity-re100.toml").string();
+  const Result check = run_sph({"check", case_file}, scratch, scratch);
+  ASSERT_EQ(check.status, 0) << check.err;
+  EXPECT_NE(check.out.find("memory: about "), std::string::npos) << check.out;
+  EXPECT_NE(check.out.find(" bytes per particle)"), std::string::npos) << check.out;
+
+  const Result run = run_sph({"run", case_file, "--set", "time.max_steps=1", "--no-render", "-q",
+                              "--out", (scratch / "run").string()},
+                             scratch, scratch);
+  ASSERT_EQ(run.status, 0) << run.err;
+  const std::string summary = read_bytes(scratch / "run" / "summary.csv");
+  EXPECT_NE(summary.find("\nbytes_per_particle,"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("\nmemory_estimate_bytes,"), std::string::npos) << summary;
+
+  const auto t0 = std::chrono::steady_clock::now();
+  const Result huge =
+      run_sph({"check", case_file, "--set", "particles.spacing=1e-4"}, scratch, scratch);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(huge.status, 2) << huge.err;
+  EXPECT_NE(huge.err.find("key 'particles.spacing': the case needs about"), std::string::npos)
+      << huge.err;
+  EXPECT_LT(seconds, 10.0);
+}
+
+// A case without [scheme] runs the paper's scheme, projection-density.
+TEST(DefaultScheme, IsProjectionDensity) {
+  const fs::path scratch = sph::testing::fresh_dir("default-scheme");
+  fs::create_directories(scratch);
+  const fs::path file = scratch / "no-scheme.toml";
+  std::ofstream(file) << "[case]\nname = \"no-scheme\"\n[domain]\nlo = [0.0, 0.0]\n"
+                         "hi = [1.0, 1.0]\n[boundary.y_hi]\nvelocity = [1.0, 0.0]\n"
+                         "[particles]\nspacing = 0.1\n[fluid]\nviscosity = 0.01\n"
+                         "[time]\nend = 0.1\n";
+  const Result check = run_sph({"check", file.string()}, scratch, scratch);
+  EXPECT_EQ(check.status, 0) << check.err;
+  EXPECT_NE(check.out.find("scheme projection-density"), std::string::npos) << check.out;
 }
 
 }  // namespace
