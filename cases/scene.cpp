@@ -288,7 +288,6 @@ struct Layout {
   long count = 0;           // particles.count (0: from the spacing)
   double volume = 1.0;      // of the domain
   std::string spacing_key;  // the key the spacing comes from, for messages
-  double wanted = 0.0;      // particles of the layout over the whole domain
 };
 
 // [particles]: spacing or count, refused when absurd or larger than the domain; the smoothing
@@ -319,7 +318,6 @@ Layout<D> build_layout(const io::Config& cfg, SolverParams<D>& p) {
     case_error(cfg, lay.spacing_key,
                fmt::format("asks for {:.3g} particles (limit {:.0e})", wanted, kMaxParticles));
   refuse_too_large<D>(cfg, lay.spacing_key, wanted, lay.volume, dx);
-  lay.wanted = wanted;
   for (int k = 0; k < D; ++k)
     if (ext[k] < dx)
       case_error(
