@@ -5,7 +5,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <numbers>
 #include <optional>
 #include <random>
 
@@ -222,6 +225,61 @@ double build_boundaries(const io::Config& cfg, const ExpressionContext& spacetim
   return wall_speed;
 }
 
+// The memory a run needs: a fixed part (the program and its libraries), per particle its arrays,
+// its neighbourhood's extended arrays and its share of the pair list (the neighbours within 2h),
+// and for the incompressible schemes per auxiliary-mesh cell the mesh fields and the Poisson
+// matrices' factor. The constants are peak resident sizes measured on lid-driven cavities at two
+// sizes (bench/results/history-defaults.md); the 3-D factor fills more per cell.
+template <int D>
+MemoryEstimate memory_estimate(double particles, double neighbours, double cells,
+                               bool incompressible) {
+  constexpr double kFixedBytes = 90.0 * 1024 * 1024, kParticleBytes = 480.0, kPairBytes = 16.0;
+  const double cell_bytes = D == 3 ? 9100.0 : 2400.0;
+  const double variable = particles * (kParticleBytes + kPairBytes * neighbours) +
+                          (incompressible ? cells * cell_bytes : 0.0);
+  return {particles > 0 ? variable / particles : 0.0, kFixedBytes + variable};
+}
+
+// The memory the system can still give (MemAvailable of /proc/meminfo), 0 when unknown.
+double available_memory_bytes() {
+  std::ifstream in("/proc/meminfo");
+  std::string name, unit;
+  double kib = 0.0;
+  while (in >> name >> kib >> unit)
+    if (name == "MemAvailable:") return kib * 1024.0;
+  return 0.0;
+}
+
+// The estimate of a scene of `particles` particles: the neighbours within 2h of a lattice of
+// spacing dx, the auxiliary mesh's cells over the domain.
+template <int D>
+MemoryEstimate scene_memory(const io::Config& cfg, double particles, double volume, double dx) {
+  const double support = 2.0 * cfg.get_float("particles.h_factor");  // 2h / dx
+  const double ball = D == 1   ? 2.0 * support
+                      : D == 2 ? std::numbers::pi * support * support
+                               : 4.0 / 3.0 * std::numbers::pi * support * support * support;
+  const double aux =
+      cfg.get_float("scheme.aux_spacing") > 0 ? cfg.get_float("scheme.aux_spacing") : dx;
+  const bool incompressible = *parse_scheme(cfg.get_string("scheme.name")) != Scheme::Wcsph;
+  return memory_estimate<D>(particles, ball, volume / std::pow(aux, D), incompressible);
+}
+
+// Refuses a scene that needs more than 90 % of the memory available, before its particles are
+// made (the allocation would otherwise end in std::bad_alloc, or in the system's swapping).
+template <int D>
+void refuse_too_large(const io::Config& cfg, const std::string& key, double particles,
+                      double volume, double dx) {
+  const MemoryEstimate m = scene_memory<D>(cfg, particles, volume, dx);
+  const double available = available_memory_bytes();
+  constexpr double kGiB = 1024.0 * 1024.0 * 1024.0;
+  if (available > 0 && m.bytes > 0.9 * available)
+    case_error(cfg, key,
+               fmt::format("the case needs about {:.3g} GiB of memory ({:.3g} particles, about "
+                           "{:.0f} bytes each), more than the machine can give (90 % of the "
+                           "{:.3g} GiB available): use a larger spacing",
+                           m.bytes / kGiB, particles, m.bytes_per_particle, available / kGiB));
+}
+
 // The size of the initial particles ([particles] before the positions).
 template <int D>
 struct Layout {
@@ -242,6 +300,11 @@ Layout<D> build_layout(const io::Config& cfg, SolverParams<D>& p) {
   lay.kind = cfg.get_string("particles.layout");
   double dx = cfg.get_float("particles.spacing");
   lay.count = static_cast<long>(cfg.get_int("particles.count"));
+  if (dx > 0 && lay.count > 0)
+    case_error(cfg, "particles.count",
+               fmt::format("contradicts particles.spacing: give one of them (particles.count = {} "
+                           "and particles.spacing = {} are both set; the other stays 0)",
+                           lay.count, dx));
   if (dx <= 0 && lay.count <= 0)
     case_error(cfg, "particles.spacing", "give a spacing > 0 or particles.count > 0");
   lay.spacing_key = dx > 0 ? "particles.spacing" : "particles.count";
@@ -254,6 +317,7 @@ Layout<D> build_layout(const io::Config& cfg, SolverParams<D>& p) {
   if (!(wanted <= kMaxParticles))
     case_error(cfg, lay.spacing_key,
                fmt::format("asks for {:.3g} particles (limit {:.0e})", wanted, kMaxParticles));
+  refuse_too_large<D>(cfg, lay.spacing_key, wanted, lay.volume, dx);
   for (int k = 0; k < D; ++k)
     if (ext[k] < dx)
       case_error(
@@ -422,11 +486,52 @@ std::vector<std::int32_t> particle_phases(const io::Config& cfg,
   return phase;
 }
 
+// The fraction of the domain farther than the kernel support 2h from every particle (in the
+// maximum norm, on cells of size dx): particles.region may leave gaps the particles close (the 1-D
+// damping case's one of width 2h), but not a free surface, which the method does not model yet.
+template <int D>
+double uncovered_fraction(const Box<D>& domain, double dx, double h, const std::vector<Vec<D>>& r) {
+  std::array<long, D> n{};
+  long total = 1;
+  for (int k = 0; k < D; ++k) {
+    n[k] = std::max(1L, std::lround(std::ceil(domain.extent()[k] / dx - 1e-6)));
+    total *= n[k];
+  }
+  auto cell_of = [&](const Vec<D>& x) {
+    long c = 0, stride = 1;
+    for (int k = 0; k < D; ++k) {
+      const long ik = static_cast<long>(std::floor((x[k] - domain.lo[k]) / dx));
+      c += std::clamp(ik, 0L, n[k] - 1) * stride;
+      stride *= n[k];
+    }
+    return c;
+  };
+  std::vector<char> covered(static_cast<std::size_t>(total), 0);
+  for (const auto& x : r) covered[static_cast<std::size_t>(cell_of(x))] = 1;
+  // Dilate by the support, one axis after the other (a box of half-width 2h / dx cells).
+  const long reach = static_cast<long>(std::floor(2.0 * h / dx));
+  long stride = 1;
+  for (int k = 0; k < D; ++k) {
+    std::vector<char> next(covered.size(), 0);
+    for (long c = 0; c < total; ++c) {
+      if (!covered[static_cast<std::size_t>(c)]) continue;
+      const long ik = (c / stride) % n[k];
+      for (long j = std::max(0L, ik - reach); j <= std::min(n[k] - 1, ik + reach); ++j)
+        next[static_cast<std::size_t>(c + (j - ik) * stride)] = 1;
+    }
+    covered.swap(next);
+    stride *= n[k];
+  }
+  const auto empty = std::count(covered.begin(), covered.end(), 0);
+  return static_cast<double>(empty) / static_cast<double>(total);
+}
+
 // The initial particles: the layout within particles.region, each of its fluid, with the masses
 // of equal volumes and the velocity of [initial].
 template <int D>
-Particles<D> build_particles(const io::Config& cfg, const Box<D>& domain, const Layout<D>& lay,
-                             const std::vector<Fluid<D>>& fluids, const ExpressionContext& space) {
+Particles<D> build_particles(const io::Config& cfg, const Box<D>& domain, double h,
+                             const Layout<D>& lay, const std::vector<Fluid<D>>& fluids,
+                             const ExpressionContext& space) {
   std::optional<ScalarExpression> region;
   if (const std::string& r = cfg.get_string("particles.region"); !r.empty())
     region.emplace(r, space, "particles.region");
@@ -440,6 +545,14 @@ Particles<D> build_particles(const io::Config& cfg, const Box<D>& domain, const 
                              region->text(), n_layout));
   }
   if (pos.empty()) case_error(cfg, "particles.spacing", "the scene has no particles");
+  if (region)
+    if (const double empty = uncovered_fraction<D>(domain, lay.dx, h, pos); empty > 0.0)
+      case_error(cfg, "particles.region",
+                 fmt::format("the fluid fills part of the domain ({:.3g} % of it is farther than "
+                             "the kernel support 2h from every particle): free surfaces are not "
+                             "supported yet; fill the domain, or use several fluids ([fluid2] "
+                             "... with their regions)",
+                             100.0 * empty));
   const std::vector<std::int32_t> phase = particle_phases<D>(cfg, fluids, pos);
 
   // Equal volumes; the total mass is that of the domain filled, as if the hole (or what the region
@@ -462,8 +575,9 @@ Particles<D> build_particles(const io::Config& cfg, const Box<D>& domain, const 
 }
 
 // [physics]: the body force, constant or a field (its largest value on the initial particles at
-// t = 0 standing for |g|), and the velocity scale (given, else the walls' and inlets' speed, else
-// from g).
+// t = 0 standing for |g|), and the velocity scale (given, else the largest of the walls', the
+// inlets' and the initial particles' speeds, else from g: sqrt(g L), at most the viscous
+// g L^2 / (8 nu) of a channel).
 template <int D>
 void build_physics(const io::Config& cfg, const ExpressionContext& spacetime,
                    const Particles<D>& particles, double wall_speed, SolverParams<D>& p) {
@@ -489,7 +603,9 @@ void build_physics(const io::Config& cfg, const ExpressionContext& spacetime,
   }
   double u_scale = cfg.get_float("physics.velocity_scale");
   if (u_scale <= 0) {
+    // The largest speed the case gives: its walls', its inlets' and its initial particles'.
     u_scale = wall_speed;
+    for (const auto& u : particles.u) u_scale = std::max(u_scale, u.norm());
     const double g = p.gravity.norm();
     if (u_scale <= 0 && g > 0) {
       const double l = p.domain.extent().minCoeff();
@@ -510,9 +626,11 @@ void build_scheme(const io::Config& cfg, double dx, SolverParams<D>& p) {
   p.sound_speed = cfg.get_float("scheme.sound_speed");
   if (p.scheme == Scheme::Wcsph && p.sound_speed <= 0) {
     if (p.velocity_scale <= 0)
-      case_error(cfg, "scheme.sound_speed",
-                 "wcsph needs a sound speed: no velocity scale to derive it from (set it, or "
-                 "physics.velocity_scale)");
+      case_error(cfg, "scheme.name",
+                 "wcsph needs a sound speed, and the case gives no speed to derive it from (no "
+                 "moving wall, inlet profile, initial velocity or body force): set "
+                 "scheme.sound_speed (about 10 x the largest expected speed) or "
+                 "physics.velocity_scale");
     p.sound_speed = 10.0 * p.velocity_scale;
   }
   if (!std::isfinite(p.sound_speed * p.sound_speed))
@@ -567,7 +685,9 @@ Scene<D> build_scene(const io::Config& cfg) {
   const Layout<D> layout = build_layout<D>(cfg, p);
   sc.spacing = layout.dx;
   const std::vector<Fluid<D>> fluids = build_fluids<D>(cfg, ctx.space, p);
-  sc.particles = build_particles<D>(cfg, p.domain, layout, fluids, ctx.space);
+  sc.particles = build_particles<D>(cfg, p.domain, p.h, layout, fluids, ctx.space);
+  sc.memory =
+      scene_memory<D>(cfg, static_cast<double>(sc.particles.size()), layout.volume, layout.dx);
   build_physics<D>(cfg, ctx.spacetime, sc.particles, wall_speed, p);
   build_scheme<D>(cfg, layout.dx, p);
   build_time<D>(cfg, sc);

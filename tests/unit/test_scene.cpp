@@ -149,21 +149,20 @@ TEST(Scene, RandomLayoutMassesAreDensityTimesVolumeOverCount) {
 
 TEST(Scene, ParticlesRegionLeavesTheRestOfTheLayoutUnchanged) {
   const auto all = scene("", {"particles.layout=jittered"});
-  const auto disc =
-      scene("", {"particles.layout=jittered", "particles.region=(x-0.5)^2 + (y-0.5)^2 < 0.1"});
+  const auto holed =
+      scene("", {"particles.layout=jittered", "particles.region=(x-0.5)^2 + (y-0.5)^2 > 0.01"});
   std::size_t j = 0;
   for (std::size_t a = 0; a < all.particles.size(); ++a) {
     const Vec<2> x = all.particles.r[a];
-    if (!((x[0] - 0.5) * (x[0] - 0.5) + (x[1] - 0.5) * (x[1] - 0.5) < 0.1)) continue;
-    ASSERT_LT(j, disc.particles.size());
-    EXPECT_EQ(disc.particles.r[j], x);  // same random displacements
-    EXPECT_EQ(disc.particles.id[j], static_cast<std::int64_t>(j));
-    EXPECT_EQ(disc.particles.m[j], all.particles.m[a]);
+    if (!((x[0] - 0.5) * (x[0] - 0.5) + (x[1] - 0.5) * (x[1] - 0.5) > 0.01)) continue;
+    ASSERT_LT(j, holed.particles.size());
+    EXPECT_EQ(holed.particles.r[j], x);  // same random displacements
+    EXPECT_EQ(holed.particles.id[j], static_cast<std::int64_t>(j));
+    EXPECT_EQ(holed.particles.m[j], all.particles.m[a]);
     ++j;
   }
-  EXPECT_EQ(j, disc.particles.size());
-  EXPECT_GT(j, 20u);
-  EXPECT_LT(j, 50u);
+  EXPECT_EQ(j, holed.particles.size());
+  EXPECT_EQ(j, all.particles.size() - 4);  // the hole of radius dx holds the 4 central ones
 }
 
 TEST(Scene, InitialVelocityExpression) {
@@ -281,6 +280,68 @@ TEST(Scene, DampingRegionEmptiesOneCellOfWidth2h) {
     if (x[0] < 0.5 || x[0] >= 0.508) kept.push_back(x);
   EXPECT_EQ(with_region.particles.r, kept);
   EXPECT_EQ(with_region.particles.m[0], full.particles.m[0]);
+}
+
+// A case without [scheme] runs the paper's scheme (projection-density), the schema's default and
+// SolverParams' own.
+TEST(Scene, DefaultSchemeIsProjectionDensity) {
+  const auto cfg = io::Config::parse(kBox, "case.toml", case_schema());
+  EXPECT_EQ(build_scene<2>(cfg).params.scheme, Scheme::ProjectionDensity);
+  EXPECT_EQ(SolverParams<2>{}.scheme, Scheme::ProjectionDensity);
+}
+
+// Without physics.velocity_scale the velocity scale is the largest speed the case gives: a wall's,
+// an inlet's, the initial particles'; else sqrt(g L) capped by the viscous g L^2 / (8 nu).
+TEST(Scene, VelocityScaleFromWhatTheCaseSays) {
+  EXPECT_EQ(scene("").params.velocity_scale, 0.0);
+  EXPECT_DOUBLE_EQ(scene("[boundary.y_hi]\nvelocity = [2.0, 0.0]\n").params.velocity_scale, 2.0);
+  EXPECT_NEAR(scene("[initial]\nvelocity = [\"3*x\", \"0\"]\n").params.velocity_scale, 2.85,
+              1e-12);  // the largest x of a particle is 0.95
+  const auto g = scene("[physics]\nbody_force = [0.0, -1.0]\n").params;
+  EXPECT_DOUBLE_EQ(g.velocity_scale, std::min(1.0, 1.0 / (8.0 * 0.1)));
+  EXPECT_DOUBLE_EQ(
+      scene("[physics]\nbody_force = [0.0, -1.0]\nvelocity_scale = 0.5\n").params.velocity_scale,
+      0.5);
+  const std::string inlet =
+      "[boundary.x_lo]\nkind = \"inlet\"\nprofile = [\"4*y*(1-y)\", \"0\"]\n"
+      "[boundary.x_hi]\nkind = \"outlet\"\n";
+  EXPECT_DOUBLE_EQ(scene(inlet).params.velocity_scale, 1.0);
+}
+
+// wcsph without a sound speed or anything to derive it from names the keys that give one.
+TEST(Scene, WcsphWithoutASpeedNamesTheKeysToSet) {
+  const std::string msg = error_of("", {"scheme.name=wcsph", "scheme.sound_speed=0"});
+  EXPECT_HAS(msg, "key 'scheme.name'");
+  EXPECT_HAS(msg, "scheme.sound_speed");
+  EXPECT_HAS(msg, "physics.velocity_scale");
+}
+
+// Two keys that contradict each other are an error naming both.
+TEST(Scene, SpacingAndCountTogetherAreRefused) {
+  const std::string msg = error_of("", {"particles.count=400"});
+  EXPECT_HAS(msg, "key 'particles.count'");
+  EXPECT_HAS(msg, "particles.spacing");
+}
+
+// The memory estimate: the same bytes per particle at any size, the incompressible schemes' mesh
+// on top of wcsph's.
+TEST(Scene, MemoryEstimateIsFlatWithTheParticleCount) {
+  const auto coarse = scene("").memory, fine = scene("", {"particles.spacing=0.05"}).memory;
+  EXPECT_GT(coarse.bytes_per_particle, 0.0);
+  EXPECT_DOUBLE_EQ(coarse.bytes_per_particle, fine.bytes_per_particle);
+  EXPECT_GT(fine.bytes, coarse.bytes);
+  EXPECT_LT(scene("", {"scheme.name=wcsph"}).memory.bytes_per_particle, coarse.bytes_per_particle);
+}
+
+// A fluid that fills part of the domain (a dam break's column) has a free surface, which the
+// method does not model yet: refused, whatever the scheme; a gap the particles close is not.
+TEST(Scene, FluidFillingPartOfTheDomainIsRefused) {
+  for (const char* scheme : {"scheme.name=projection-density", "scheme.name=wcsph"}) {
+    const std::string msg = error_of("", {scheme, "particles.region=x < 0.4 && y < 0.6"});
+    EXPECT_HAS(msg, "key 'particles.region'");
+    EXPECT_HAS(msg, "free surfaces are not supported yet");
+  }
+  EXPECT_EQ(error_of("", {"particles.region=abs(x - 0.5) > 0.1"}), "");  // a gap of 2h
 }
 
 }  // namespace
