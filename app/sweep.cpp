@@ -306,18 +306,17 @@ void print_finished(const SweepRow& r, std::size_t done, std::size_t runs, doubl
   std::fflush(stdout);
 }
 
-// Makes the runs, `jobs` at a time, rewriting sweep.csv after each; true when interrupted (by
-// the signals that the caller's InterruptHandlers catch).
-bool make_runs(const SweepOptions& o, const fs::path& out, int jobs, SweepPlan& plan) {
+// Makes the runs, `jobs` at a time with `threads` OpenMP threads each, rewriting sweep.csv after
+// each; true when interrupted (by the signals that the caller's InterruptHandlers catch).
+bool make_runs(const SweepOptions& o, const fs::path& out, int jobs, int threads, SweepPlan& plan) {
   auto& rows = plan.rows;
   std::mutex mu;
   std::atomic<std::size_t> next{0};
   std::atomic<bool> stop{false};
   std::size_t done = 0;
   auto write_table = [&]() { io::write_text_atomic(out / "sweep.csv", sweep_csv(rows)); };
-  const int threads_per_run = std::max(1, omp_get_max_threads() / jobs);
   auto worker = [&]() {
-    if (jobs > 1) omp_set_num_threads(threads_per_run);
+    if (jobs > 1) omp_set_num_threads(threads);  // this worker's runs only (a per-thread setting)
     for (;;) {
       const std::size_t i = next++;
       if (i >= rows.size() || stop) return;
@@ -489,12 +488,18 @@ int sweep(const SweepOptions& o) {
   }
   const std::size_t runs = plan->rows.size();
   const int jobs = std::max(1, std::min<int>(o.jobs, static_cast<int>(runs)));
-  fmt::print("sph sweep: case '{}', {} runs ({} at a time) -> {}\n", case_name, runs, jobs,
-             out.string());
+  const int cores = omp_get_num_procs();
+  const int threads =
+      jobs > 1 ? sweep_threads_per_run(jobs, omp_get_max_threads(), cores) : omp_get_max_threads();
+  fmt::print("sph sweep: case '{}', {} runs ({} at a time, {} thread{} each) -> {}\n", case_name,
+             runs, jobs, threads, threads == 1 ? "" : "s", out.string());
+  if (jobs > cores)
+    warn(fmt::format("--jobs {} is more than the {} cores: the runs share them, one thread each",
+                     jobs, cores));
   std::fflush(stdout);
   // SIGINT / SIGTERM stop the run in progress (it keeps its output and checkpoint) and the sweep.
   InterruptHandlers interrupt_guard;
-  const bool stop = make_runs(o, out, jobs, *plan);
+  const bool stop = make_runs(o, out, jobs, threads, *plan);
 
   const auto& rows = plan->rows;
   const std::vector<std::string> figs = o.figures.empty() ? default_sweep_figures(rows) : o.figures;

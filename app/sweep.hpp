@@ -295,6 +295,13 @@ inline std::vector<std::string> default_sweep_figures(const std::vector<SweepRow
   return out;
 }
 
+// The OpenMP threads of each of `jobs` runs at the same time: the threads one run would have
+// (max_threads, from OMP_NUM_THREADS or the cores) shared out so that jobs x threads <= cores,
+// and at least one (more jobs than cores then share them).
+inline int sweep_threads_per_run(int jobs, int max_threads, int cores) {
+  return std::max(1, std::min(max_threads, cores) / std::max(1, jobs));
+}
+
 // The number of particles of the scene of a loaded case (builds the scene; throws io::CaseError as
 // sph run would).
 long case_particle_count(const io::Config& cfg);

@@ -203,5 +203,16 @@ TEST(SweepTable, ARunThatEndsWithHugeErrorsIsNotStable) {
   EXPECT_FALSE(sweep_row_stable(r));
 }
 
+// sph sweep --jobs N: N runs x their threads never exceed the cores (one thread each at least).
+TEST(SweepJobs, ThreadsPerRunShareTheCores) {
+  EXPECT_EQ(sweep_threads_per_run(1, 2, 2), 2);
+  EXPECT_EQ(sweep_threads_per_run(2, 2, 2), 1);
+  EXPECT_EQ(sweep_threads_per_run(3, 2, 2), 1);  // more jobs than cores: one thread each
+  EXPECT_EQ(sweep_threads_per_run(2, 8, 8), 4);
+  EXPECT_EQ(sweep_threads_per_run(3, 8, 8), 2);
+  EXPECT_EQ(sweep_threads_per_run(2, 8, 2), 1);  // OMP_NUM_THREADS above the cores
+  EXPECT_EQ(sweep_threads_per_run(2, 1, 8), 1);  // OMP_NUM_THREADS=1 stays one
+}
+
 }  // namespace
 }  // namespace sph::app
