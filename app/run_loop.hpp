@@ -4,6 +4,7 @@
 
 #include "interrupt.hpp"
 #include "observers.hpp"
+#include "steady_state.hpp"
 
 #include <fmt/format.h>
 
@@ -86,30 +87,33 @@ class OutputInstants {
   long last_output_step_ = -1;
 };
 
-// The steady-state stop: the relative change rate of the kinetic energy, |dKE/dt| / KE, measured
-// over every output interval (or a hundredth of the run), below scene.steady_tolerance.
+// The steady-state stop: the drift rate of the kinetic energy over the last K samples
+// (SteadyWindow), sampled at every output interval (or a hundredth of the run) from the state the
+// loop starts from, below scene.steady_tolerance.
 template <int D>
 class SteadyState {
  public:
   SteadyState(double tolerance, double output_interval, double t_end, const Solver<D>& s)
       : tol_(tolerance),
         every_(output_interval > 0 ? output_interval : t_end / 100),
-        next_(s.time() + every_),
-        ke_(s.diagnostics().kinetic_energy) {}
+        next_(s.time() + every_) {
+    if (tol_ > 0) window_.add(s.time(), s.diagnostics().kinetic_energy);
+  }
 
   // The stop reason once the state after a step is steady.
   std::optional<std::string> reached(const Solver<D>& s) {
     if (!(tol_ > 0 && s.time() >= next_)) return std::nullopt;
-    const double ke = s.diagnostics().kinetic_energy;
-    const double rate = std::abs(ke - ke_) / (std::max(ke, 1e-300) * (every_));
-    ke_ = ke;
     next_ += every_;
-    if (rate < tol_) return fmt::format("steady state: |dKE/dt|/KE = {:.3g} < {:.3g}", rate, tol_);
+    const double rate = window_.add(s.time(), s.diagnostics().kinetic_energy);
+    if (rate >= 0 && rate < tol_)
+      return fmt::format("steady state: KE drift over the last {} samples {:.3g} < {:.3g}",
+                         SteadyWindow::kSamples, rate, tol_);
     return std::nullopt;
   }
 
  private:
-  double tol_, every_, next_, ke_;
+  double tol_, every_, next_;
+  SteadyWindow window_;
 };
 
 // Steps the solver until the scene's end time, time.max_steps, a steady state or an interrupt

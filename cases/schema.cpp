@@ -307,8 +307,10 @@ void add_time(io::Schema& s) {
                true, 10.0))
       .add(integer("time.max_steps", 0, "Stop after this many steps; 0: no limit.", 0))
       .add(num("time.steady_tolerance", 0.0, "1/s",
-               "Stop at steady state once |dKE/dt| / KE stays below this over an output "
-               "interval; 0: run to time.end.",
+               "Stop at steady state once the kinetic energy's drift rate over the last 5 "
+               "outputs (the least-squares slope, or the largest departure from that line per "
+               "half the window, whichever is larger, over the mean KE) is below this; 0: run "
+               "to time.end.",
                0.0));
 }
 
