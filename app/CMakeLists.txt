@@ -3,7 +3,7 @@ add_library(sph_app STATIC cli.cpp run.cpp restart_rules.cpp run_folder.cpp run_
 # sph paper finds the case files in ./cases, else in the source tree.
 target_compile_definitions(sph_app PRIVATE SPH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(sph_app PUBLIC sph_cases sph_sim sph_io sph_render PRIVATE CLI11::CLI11 fmt::fmt sph_warnings)
-add_executable(sph main.cpp)
+add_executable(sph main.cpp wait_policy.cpp)
 target_link_libraries(sph PRIVATE sph_app CLI11::CLI11 fmt::fmt sph_warnings)
 # sph --version: the program's version and what the build used (VTK's and SuiteSparse's versions
 # from their headers, the compiler's from CMake).
