@@ -1,5 +1,5 @@
-// The analyses of the two-fluid and open-boundary scenes (paper sections 5.5 and 4.4), each in its
-// own file; make_analysis (analyses.cpp) dispatches to them.
+// The analyses of the two-fluid and open-boundary scenes (paper sections 5.5 and 4.4) and of the
+// Taylor-Green vortex, each in its own file; make_analysis (analyses.cpp) dispatches to them.
 #pragma once
 
 #include "analysis.hpp"
@@ -26,5 +26,10 @@ std::unique_ptr<Analysis<2>> make_rayleigh_taylor_analysis(const io::Config& cfg
 // profile far downstream against Poiseuille's.
 std::unique_ptr<Analysis<2>> make_channel_inflow_analysis(const io::Config& cfg,
                                                           const Scene<2>& scene);
+
+// Taylor-Green vortex on a periodic box: the velocity amplitude's decay rate and the velocity
+// field's L2 error against the exact solution.
+std::unique_ptr<Analysis<2>> make_taylor_green_analysis(const io::Config& cfg,
+                                                        const Scene<2>& scene);
 
 }  // namespace sph::cases

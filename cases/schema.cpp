@@ -127,9 +127,10 @@ void add_case(io::Schema& s) {
                "particle's velocity record); cavity (centre-line profiles against Ghia et al.); "
                "rayleigh-taylor (interface amplitude, bubble and spike, mixing fraction, mass of "
                "each fluid); channel-inflow (mass flux in and out, developed profile against "
-               "Poiseuille).",
+               "Poiseuille); taylor-green (amplitude decay and velocity error against the exact "
+               "vortex).",
                {"none", "couette", "poiseuille", "damping-1d", "cavity", "rayleigh-taylor",
-                "channel-inflow"}));
+                "channel-inflow", "taylor-green"}));
   s.add(num("constants.*", std::nullopt, "",
             "A named number for the expressions of the case, e.g. A = 0.05 (a name: a "
             "letter or '_', then letters, digits or '_'; not x, y, z, t, pi, e or a "

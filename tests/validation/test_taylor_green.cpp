@@ -1,0 +1,73 @@
+// The Taylor-Green vortex (cases/taylor-green.toml) at a coarse resolution that fits in CI: the
+// amplitude's decay rate against -8 pi^2 nu and the velocity field against the exact one.
+#include "run_case.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace sph::testing {
+namespace {
+
+// 25 x 25 particles, to t = 1 (the default h and scheme of the case). Measured when the test was
+// written: decay rate +8.3 % off -8 pi^2 nu, L2 velocity error 7.4 % at the end, 8.4 % at most.
+// A solver without the viscous term (rate 0), with twice the viscosity (+100 %) or with a velocity
+// field off the vortex's shape fails.
+constexpr double kDecayRateTolerance = 0.12;  // relative
+constexpr double kL2Tolerance = 0.11;         // relative to the exact field's norm
+
+TEST(TaylorGreen, DecaysAtTheViscousRateAt25x25) {
+  const auto out = fresh_dir("taylor-green-25");
+  ASSERT_EQ(run_case("taylor-green.toml", out,
+                     {"particles.spacing=0.04", "time.end=1", "output.interval=0.05"}),
+            0);
+  const auto s = read_summary(out);
+  for (const char* k :
+       {"decay_rate", "decay_rate_error", "l2_velocity_error_final", "l2_velocity_error_max"}) {
+    ASSERT_TRUE(s.count(k)) << k;
+    ::testing::Test::RecordProperty(k, std::to_string(s.at(k)));
+  }
+  const double nu = 0.01, exact_rate = -8 * std::numbers::pi * std::numbers::pi * nu;
+  EXPECT_NEAR(s.at("decay_rate_exact"), exact_rate, 1e-12);
+  EXPECT_NEAR(s.at("decay_rate_error"), (s.at("decay_rate") - exact_rate) / exact_rate, 1e-12);
+  EXPECT_LT(std::abs(s.at("decay_rate_error")), kDecayRateTolerance);
+  EXPECT_LT(s.at("l2_velocity_error_max"), kL2Tolerance);
+  EXPECT_LE(s.at("l2_velocity_error_final"), s.at("l2_velocity_error_max"));
+
+  // taylor_green.csv: one row per output from t = 0 (amplitude 1 on the lattice, no error) to the
+  // end; the exact amplitude is e^(-8 pi^2 nu t); the measured one decays throughout.
+  const auto t = io::read_csv(out / "taylor_green.csv");
+  ASSERT_EQ(t.header, (std::vector<std::string>{"time", "amplitude", "exact_amplitude",
+                                                "l2_velocity_error"}));
+  ASSERT_EQ(t.rows.size(), 21u);
+  EXPECT_EQ(t.rows.front()[0], 0.0);
+  EXPECT_NEAR(t.rows.front()[1], 1.0, 1e-12);
+  EXPECT_NEAR(t.rows.front()[3], 0.0, 1e-12);
+  EXPECT_NEAR(t.rows.back()[0], 1.0, 1e-12);
+  for (std::size_t i = 0; i < t.rows.size(); ++i) {
+    const auto& r = t.rows[i];
+    EXPECT_NEAR(r[2], std::exp(exact_rate * r[0]), 1e-12) << "row " << i;
+    if (i > 0) {
+      EXPECT_LT(r[1], t.rows[i - 1][1]) << "row " << i;
+    }
+  }
+}
+
+// The comparison sees a field that is not the vortex: a uniform drift of 0.5 added to it leaves the
+// fitted amplitude near 1 (the drift is orthogonal to the vortex's shape) but makes the L2 error
+// |0.5| / |phi|_2 = 0.5 / (1/2)^(1/2) = 0.71.
+TEST(TaylorGreen, TheL2ErrorSeesAFieldOffTheExactOne) {
+  const auto out = fresh_dir("taylor-green-drift");
+  ASSERT_EQ(run_case("taylor-green.toml", out,
+                     {"particles.spacing=0.04", "time.end=0.02", "output.interval=0.01",
+                      "analysis.charts=false",
+                      "initial.velocity=[\"0.5-cos(2*pi*x)*sin(2*pi*y)\", "
+                      "\"sin(2*pi*x)*cos(2*pi*y)\"]"}),
+            0);
+  const auto s = read_summary(out);
+  EXPECT_NEAR(s.at("amplitude_initial"), 1.0, 1e-9);
+  EXPECT_GT(s.at("l2_velocity_error_max"), 0.6);
+  EXPECT_GT(s.at("l2_velocity_error_max"), 5 * kL2Tolerance);
+}
+
+}  // namespace
+}  // namespace sph::testing
