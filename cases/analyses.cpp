@@ -243,7 +243,8 @@ class Damping1D final : public Analysis<1> {
   std::vector<std::array<double, 4>> rows_;
 };
 
-// The lid-driven cavity (section 5.4): centre-line profiles against Ghia, Ghia & Shin (1982).
+// The lid-driven cavity (section 5.4): centre-line profiles against Ghia, Ghia & Shin (1982) and
+// the more accurate references (Marchi et al. 2021, Botella & Peyret 1998).
 class CavityAnalysis final : public Analysis<2> {
  public:
   CavityAnalysis(const io::Config& cfg, const Scene<2>& sc) : sc_(sc) {
@@ -321,7 +322,10 @@ class CavityAnalysis final : public Analysis<2> {
     // Ghia's profiles at the 17 reference points, for the Reynolds numbers of their table.
     const int col_re =
         std::abs(re_ - 100) < 1e-6 * 100 ? 100 : (std::abs(re_ - 1000) < 1e-6 * 1000 ? 1000 : 0);
-    if (col_re != 0) compare_with_ghia(s, col_re, out, res, cu_chart, cv_chart);
+    if (col_re != 0) {
+      compare_with_ghia(s, col_re, out, res, cu_chart, cv_chart);
+      compare_with_accurate(s, col_re, out, res, cu_chart, cv_chart);
+    }
     density_rms_result(out, res);
     res.charts.emplace_back(out / "centerline_u.png", std::move(cu_chart));
     res.charts.emplace_back(out / "centerline_v.png", std::move(cv_chart));
@@ -330,57 +334,171 @@ class CavityAnalysis final : public Analysis<2> {
 
  private:
   static Vec<2> point(double x, double y) { return Vec<2>(x, y); }
+  // A reference's centre-line table: u(y) on x = 0.5 and v(x) on y = 0.5 at its own stations.
+  struct CentrelineTable {
+    std::vector<double> u_coord, u_ref, v_coord, v_ref;
+  };
+  // The SPH velocity at a table's stations and its distance from the table, in units of the lid
+  // speed (RMS and largest over all the stations, walls included).
+  struct CentrelineErrors {
+    std::vector<double> u_sph, v_sph;
+    double u_rms = 0, u_max = 0, v_rms = 0, v_max = 0;
+  };
+  static CentrelineTable read_table(const std::string& u_file, const std::string& v_file, int re) {
+    const auto ref_dir = reference_dir();
+    const auto tu = io::read_csv(ref_dir / u_file);
+    const auto tv = io::read_csv(ref_dir / v_file);
+    const std::string col = fmt::format("Re{}", re);
+    const int cu_i = tu.column(col), cv_i = tv.column(col);
+    if (cu_i < 0 || cv_i < 0)
+      throw io::IoError(fmt::format("reference {} / {}: no column {}", u_file, v_file, col));
+    CentrelineTable t;
+    for (const auto& r : tu.rows) {
+      t.u_coord.push_back(r[0]);
+      t.u_ref.push_back(r[cu_i]);
+    }
+    for (const auto& r : tv.rows) {
+      t.v_coord.push_back(r[0]);
+      t.v_ref.push_back(r[cv_i]);
+    }
+    return t;
+  }
+  CentrelineErrors centreline_errors(const Solver<2>& s, const CentrelineTable& t) const {
+    std::vector<Vec<2>> pu, pv;
+    for (double y : t.u_coord) pu.push_back(point(0.5, y));
+    for (double x : t.v_coord) pv.push_back(point(x, 0.5));
+    const auto su = s.interpolate_velocity(pu);
+    const auto sv = s.interpolate_velocity(pv);
+    CentrelineErrors e;
+    double su2 = 0, sv2 = 0;
+    for (std::size_t i = 0; i < pu.size(); ++i) {
+      e.u_sph.push_back(at_wall_or(pu[i], su[i][0], 0));
+      const double d = (e.u_sph[i] - t.u_ref[i]) / lid_;
+      su2 += d * d;
+      e.u_max = std::max(e.u_max, std::abs(d));
+    }
+    for (std::size_t i = 0; i < pv.size(); ++i) {
+      e.v_sph.push_back(at_wall_or(pv[i], sv[i][1], 1));
+      const double d = (e.v_sph[i] - t.v_ref[i]) / lid_;
+      sv2 += d * d;
+      e.v_max = std::max(e.v_max, std::abs(d));
+    }
+    e.u_rms = std::sqrt(su2 / pu.size());
+    e.v_rms = std::sqrt(sv2 / pv.size());
+    return e;
+  }
+  // A table's points on the two centre-line charts.
+  void add_reference_points(const CentrelineTable& t, const std::string& label, ChartSpec& cu_chart,
+                            ChartSpec& cv_chart) const {
+    Series us{label, {}, {}, Series::Style::Points}, vs{label, {}, {}, Series::Style::Points};
+    for (std::size_t i = 0; i < t.u_coord.size(); ++i) {
+      us.x.push_back(t.u_ref[i] / lid_);
+      us.y.push_back(t.u_coord[i]);
+    }
+    for (std::size_t i = 0; i < t.v_coord.size(); ++i) {
+      vs.x.push_back(t.v_coord[i]);
+      vs.y.push_back(t.v_ref[i] / lid_);
+    }
+    cu_chart.series.push_back(std::move(us));
+    cv_chart.series.push_back(std::move(vs));
+  }
+
   // The velocity at Ghia's points against their table (column Re = re): ghia_comparison.csv,
   // ghia_errors.csv, the RMS and largest errors in units of the lid speed, and Ghia's points on
   // the two centre-line charts.
   void compare_with_ghia(const Solver<2>& s, int re, const std::filesystem::path& out,
                          AnalysisResult& res, ChartSpec& cu_chart, ChartSpec& cv_chart) const {
-    const auto ref_dir = reference_dir();
-    const auto gu = io::read_csv(ref_dir / "ghia1982_u_vertical_centreline.csv");
-    const auto gv = io::read_csv(ref_dir / "ghia1982_v_horizontal_centreline.csv");
-    const std::string col = fmt::format("Re{}", re);
+    const auto g = ghia_table(re);
+    const auto e = centreline_errors(s, g);
     std::vector<std::vector<double>> cmp;
-    Series gus{"Ghia et al. 1982", {}, {}, Series::Style::Points};
-    Series gvs{"Ghia et al. 1982", {}, {}, Series::Style::Points};
-    std::vector<Vec<2>> pu, pv;
-    for (const auto& r : gu.rows) pu.push_back(point(0.5, r[0]));
-    for (const auto& r : gv.rows) pv.push_back(point(r[0], 0.5));
-    const auto su = s.interpolate_velocity(pu);
-    const auto sv = s.interpolate_velocity(pv);
-    double su2 = 0, sumax = 0, sv2 = 0, svmax = 0;
-    const int cu_i = gu.column(col), cv_i = gv.column(col);
-    for (std::size_t i = 0; i < gu.rows.size(); ++i) {
-      const double ref = gu.rows[i][cu_i], sph = at_wall_or(pu[i], su[i][0], 0);
-      const double e = (sph - ref) / lid_;
-      su2 += e * e;
-      sumax = std::max(sumax, std::abs(e));
-      cmp.push_back({0, gu.rows[i][0], ref, sph});
-      gus.x.push_back(ref / lid_);
-      gus.y.push_back(gu.rows[i][0]);
-    }
-    for (std::size_t i = 0; i < gv.rows.size(); ++i) {
-      const double ref = gv.rows[i][cv_i], sph = at_wall_or(pv[i], sv[i][1], 1);
-      const double e = (sph - ref) / lid_;
-      sv2 += e * e;
-      svmax = std::max(svmax, std::abs(e));
-      cmp.push_back({1, gv.rows[i][0], ref, sph});
-      gvs.x.push_back(gv.rows[i][0]);
-      gvs.y.push_back(ref / lid_);
-    }
-    const double urms = std::sqrt(su2 / gu.rows.size()), vrms = std::sqrt(sv2 / gv.rows.size());
+    for (std::size_t i = 0; i < g.u_coord.size(); ++i)
+      cmp.push_back({0, g.u_coord[i], g.u_ref[i], e.u_sph[i]});
+    for (std::size_t i = 0; i < g.v_coord.size(); ++i)
+      cmp.push_back({1, g.v_coord[i], g.v_ref[i], e.v_sph[i]});
     io::write_csv(out / "ghia_comparison.csv", {"component", "coordinate", "ghia", "sph"}, cmp);
     io::write_csv(out / "ghia_errors.csv", {"re", "u_rms", "u_max", "v_rms", "v_max"},
-                  {{re_, urms, sumax, vrms, svmax}});
-    res.figures["u_rms_error"] = urms;
-    res.figures["u_max_error"] = sumax;
-    res.figures["v_rms_error"] = vrms;
-    res.figures["v_max_error"] = svmax;
+                  {{re_, e.u_rms, e.u_max, e.v_rms, e.v_max}});
+    res.figures["u_rms_error"] = e.u_rms;
+    res.figures["u_max_error"] = e.u_max;
+    res.figures["v_rms_error"] = e.v_rms;
+    res.figures["v_max_error"] = e.v_max;
     res.summary.push_back(
         fmt::format("  against Ghia et al. (17 points, units of the lid speed): u RMS {:.4f} max "
                     "{:.4f};  v RMS {:.4f} max {:.4f}  (ghia_errors.csv)",
-                    urms, sumax, vrms, svmax));
-    cu_chart.series.push_back(std::move(gus));
-    cv_chart.series.push_back(std::move(gvs));
+                    e.u_rms, e.u_max, e.v_rms, e.v_max));
+    add_reference_points(g, "Ghia et al. 1982", cu_chart, cv_chart);
+  }
+  static CentrelineTable ghia_table(int re) {
+    return read_table("ghia1982_u_vertical_centreline.csv", "ghia1982_v_horizontal_centreline.csv",
+                      re);
+  }
+
+  // The velocity against the accurate references at this Reynolds number (Marchi et al. 2021 at
+  // Re 100 and 1000, Botella & Peyret 1998 at Re 1000; cases/reference/README.md), at each one's
+  // own stations: reference_errors.csv (a row per reference), figures named after each reference,
+  // the first one's also as *_reference, Ghia's own distance from each (the same 17 stations,
+  // paired in order), and their points on the charts.
+  void compare_with_accurate(const Solver<2>& s, int re, const std::filesystem::path& out,
+                             AnalysisResult& res, ChartSpec& cu_chart, ChartSpec& cv_chart) const {
+    struct Reference {
+      const char *name, *label, *u_file, *v_file;
+    };
+    std::vector<Reference> refs{{"marchi2021", "Marchi et al. 2021",
+                                 "marchi2021_u_vertical_centreline.csv",
+                                 "marchi2021_v_horizontal_centreline.csv"}};
+    if (re == 1000)
+      refs.push_back({"botella1998", "Botella & Peyret 1998",
+                      "botella1998_re1000_u_vertical_centreline.csv",
+                      "botella1998_re1000_v_horizontal_centreline.csv"});
+    const auto g = ghia_table(re);
+    std::string csv = "reference,re,u_rms,u_max,v_rms,v_max\n";
+    for (std::size_t k = 0; k < refs.size(); ++k) {
+      const auto& r = refs[k];
+      const auto t = read_table(r.u_file, r.v_file, re);
+      const auto e = centreline_errors(s, t);
+      const auto d = table_distance(g, t);
+      csv += fmt::format("{},{},{},{},{},{}\n", r.name, io::format_csv_number(re_),
+                         io::format_csv_number(e.u_rms), io::format_csv_number(e.u_max),
+                         io::format_csv_number(e.v_rms), io::format_csv_number(e.v_max));
+      const std::string n = r.name;
+      for (const std::string& suffix :
+           k == 0 ? std::vector<std::string>{n, "reference"} : std::vector<std::string>{n}) {
+        res.figures["u_rms_error_" + suffix] = e.u_rms;
+        res.figures["u_max_error_" + suffix] = e.u_max;
+        res.figures["v_rms_error_" + suffix] = e.v_rms;
+        res.figures["v_max_error_" + suffix] = e.v_max;
+        res.figures["ghia_u_rms_distance_" + suffix] = d.u_rms;
+        res.figures["ghia_u_max_distance_" + suffix] = d.u_max;
+        res.figures["ghia_v_rms_distance_" + suffix] = d.v_rms;
+        res.figures["ghia_v_max_distance_" + suffix] = d.v_max;
+      }
+      res.summary.push_back(fmt::format(
+          "  against {} ({} points): u RMS {:.4f} max {:.4f};  v RMS {:.4f} max {:.4f}  (Ghia's "
+          "own distance from it: u RMS {:.4f}, v RMS {:.4f}; reference_errors.csv)",
+          r.label, t.u_coord.size(), e.u_rms, e.u_max, e.v_rms, e.v_max, d.u_rms, d.v_rms));
+      add_reference_points(t, r.label, cu_chart, cv_chart);
+    }
+    io::write_text_atomic(out / "reference_errors.csv", csv);
+  }
+  // The distance of table a from table b, station by station in order (same stations).
+  CentrelineErrors table_distance(const CentrelineTable& a, const CentrelineTable& b) const {
+    CentrelineErrors e;
+    double su2 = 0, sv2 = 0;
+    const std::size_t nu = std::min(a.u_ref.size(), b.u_ref.size());
+    const std::size_t nv = std::min(a.v_ref.size(), b.v_ref.size());
+    for (std::size_t i = 0; i < nu; ++i) {
+      const double d = (a.u_ref[i] - b.u_ref[i]) / lid_;
+      su2 += d * d;
+      e.u_max = std::max(e.u_max, std::abs(d));
+    }
+    for (std::size_t i = 0; i < nv; ++i) {
+      const double d = (a.v_ref[i] - b.v_ref[i]) / lid_;
+      sv2 += d * d;
+      e.v_max = std::max(e.v_max, std::abs(d));
+    }
+    e.u_rms = nu ? std::sqrt(su2 / nu) : 0;
+    e.v_rms = nv ? std::sqrt(sv2 / nv) : 0;
+    return e;
   }
 
   // The mesh density rms against convective time (Fig. 4): density_rms.csv, its chart and its

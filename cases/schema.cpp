@@ -124,7 +124,8 @@ void add_case(io::Schema& s) {
           text("case.analysis", "none",
                "Scene-specific comparison written at the end of the run: none; couette and "
                "poiseuille (profiles against the analytic series); damping-1d (density rms and one "
-               "particle's velocity record); cavity (centre-line profiles against Ghia et al.); "
+               "particle's velocity record); cavity (centre-line profiles against Ghia et al. and "
+               "the accurate references); "
                "rayleigh-taylor (interface amplitude, bubble and spike, mixing fraction, mass of "
                "each fluid); channel-inflow (mass flux in and out, developed profile against "
                "Poiseuille); taylor-green (amplitude decay and velocity error against the exact "
