@@ -5,10 +5,11 @@
 // so viscosity alone sets the decay: the test measures the viscous term and the projection without
 // walls.
 // Amplitude: the least-squares fit of the particles' velocities to the exact shape phi(r),
-// A = sum_a u_a . phi(r_a) / sum_a |phi(r_a)|^2. Decay rate: the least-squares slope of ln A
-// against time over all outputs. Velocity error: the discrete relative L2 norm over the particles,
-// (sum_a |u_a - A(t) phi(r_a)|^2 / sum_a |A(t) phi(r_a)|^2)^(1/2), against the exact amplitude
-// A(t) from the initial one.
+// A = sum_a V_a u_a . phi(r_a) / sum_a V_a |phi(r_a)|^2, with the particle volumes V_a = m_a /
+// rho_a as quadrature weights (particles that cluster count for the volume they fill, not their
+// number). Decay rate: the least-squares slope of ln A against time over all outputs. Velocity
+// error: the relative L2 norm (sum_a V_a |u_a - A(t) phi(r_a)|^2 / sum_a V_a |A(t)
+// phi(r_a)|^2)^(1/2), with the exact amplitude A(t) from the initial one.
 #include "analysis_scenes.hpp"
 #include "io/output.hpp"
 
@@ -39,8 +40,9 @@ class TaylorGreen final : public Analysis<2> {
     double up = 0, pp = 0;
     for (std::size_t a = 0; a < ps.size(); ++a) {
       const Vec<2> f = shape(ps.r[a]);
-      up += ps.u[a].dot(f);
-      pp += f.squaredNorm();
+      const double v = ps.m[a] / ps.rho[a];
+      up += v * ps.u[a].dot(f);
+      pp += v * f.squaredNorm();
     }
     Row r;
     r.t = s.time();
@@ -52,7 +54,7 @@ class TaylorGreen final : public Analysis<2> {
     r.exact = a0_ * std::exp(rate_exact_ * (r.t - t0_));
     double e2 = 0;
     for (std::size_t a = 0; a < ps.size(); ++a)
-      e2 += (ps.u[a] - r.exact * shape(ps.r[a])).squaredNorm();
+      e2 += ps.m[a] / ps.rho[a] * (ps.u[a] - r.exact * shape(ps.r[a])).squaredNorm();
     r.l2 = pp > 0 && r.exact != 0 ? std::sqrt(e2 / (r.exact * r.exact * pp)) : NAN;
     rows_.push_back(r);
   }

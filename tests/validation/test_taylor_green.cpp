@@ -9,7 +9,7 @@ namespace sph::testing {
 namespace {
 
 // 25 x 25 particles, to t = 1 (the default h and scheme of the case). Measured when the test was
-// written: decay rate +8.3 % off -8 pi^2 nu, L2 velocity error 7.4 % at the end, 8.4 % at most.
+// written: decay rate +8.3 % off -8 pi^2 nu, L2 velocity error 7.4 % at the end, 8.2 % at most.
 // A solver without the viscous term (rate 0), with twice the viscosity (+100 %) or with a velocity
 // field off the vortex's shape fails.
 constexpr double kDecayRateTolerance = 0.12;  // relative
