@@ -27,11 +27,13 @@ const std::set<std::string>& fixed_names() {
       "density_rms.csv", "density_rms.png", "particle_velocity.csv", "particle_velocity.png",
       // the cavities
       "centerline_u.csv", "centerline_v.csv", "centerline_u.png", "centerline_v.png",
-      "ghia_comparison.csv", "ghia_errors.csv",
+      "ghia_comparison.csv", "ghia_errors.csv", "reference_errors.csv",
       // the channel with an inlet
       "mass_flux.csv", "mass_flux.png", "outflow_profile.csv", "outflow_profile.png",
       // Rayleigh-Taylor
-      "rt_history.csv", "rt_amplitude.png", "rt_bubble_spike.png", "rt_mixing.png"};
+      "rt_history.csv", "rt_amplitude.png", "rt_bubble_spike.png", "rt_mixing.png",
+      // Taylor-Green
+      "taylor_green.csv", "taylor_green_amplitude.png", "taylor_green_error.png"};
   return names;
 }
 

@@ -173,7 +173,7 @@ TEST(OutputFolder, AFramesPathThatIsAFileIsStatusTwoNamingIt) {
 // --overwrite removes and what marks a folder as a run's.
 TEST(OutputFolder, EveryFileTheScenesWriteIsRecognised) {
   for (const char* c : {"couette.toml", "damping-1d.toml", "cavity-re100.toml",
-                        "channel-inflow.toml", "rayleigh-taylor.toml"}) {
+                        "channel-inflow.toml", "rayleigh-taylor.toml", "taylor-green.toml"}) {
     const fs::path out = fresh_dir(std::string("folder-names-") + c);
     ASSERT_EQ(run_case(c, out, {"time.max_steps=2"}, /*render=*/true), sph::app::kOk) << c;
     for (const auto& f : tree(out))
