@@ -15,6 +15,7 @@
 #include "io/checkpoint_state.hpp"
 #include "io/output.hpp"
 #include "render/render.hpp"
+#include "sim/disorder.hpp"
 
 #include <fmt/format.h>
 
@@ -60,7 +61,7 @@ class DiagnosticsObserver final : public RunObserver<D> {
         every_(static_cast<long>(ctx.cfg.get_int("output.diagnostics_every"))),
         log_(ctx.out / "diagnostics.csv",
              {"step", "time", "dt", "kinetic_energy", "density_rms", "divergence_rms",
-              "wall_seconds", "mesh_density_rms", "max_speed"},
+              "wall_seconds", "mesh_density_rms", "max_speed", "disorder_rms"},
              /*append=*/ctx.restarted) {}
   void on_start(const Solver<D>& s) override {
     if (!ctx_.restarted) row(s);
@@ -76,13 +77,29 @@ class DiagnosticsObserver final : public RunObserver<D> {
  private:
   void row(const Solver<D>& s) {
     const auto& d = s.diagnostics();
+    const double disorder = s.disorder_rms();
     log_.row({static_cast<double>(s.step_count()), s.time(), s.last_dt(), d.kinetic_energy,
-              d.density_rms, s.divergence_rms(), ctx_.seconds(), s.mesh_density_rms(),
-              d.max_speed});
+              d.density_rms, s.divergence_rms(), ctx_.seconds(), s.mesh_density_rms(), d.max_speed,
+              disorder});
+    warn_disorder(s, disorder);
+  }
+  // Once per run, at the first row whose particle disorder exceeds that of the run's first row
+  // (a scene may start disordered on purpose) by kDisorderWarning.
+  void warn_disorder(const Solver<D>& s, double disorder) {
+    if (!disorder_start_) disorder_start_ = disorder;
+    if (disorder_warned_ || !(disorder > *disorder_start_ + kDisorderWarning)) return;
+    disorder_warned_ = true;
+    warn(fmt::format(
+        "the particles cluster or open holes: disorder rms {:.3g} (at the start {:.3g}) "
+        "since t = {:.6g} (step {}); see the .vtu array 'disorder', or try "
+        "scheme.shifting = \"fickian\"",
+        disorder, *disorder_start_, s.time(), s.step_count()));
   }
   const RunContext<D>& ctx_;
   long every_;
   io::CsvLog log_;
+  std::optional<double> disorder_start_;
+  bool disorder_warned_ = false;
 };
 
 // particles_<step>.vtu at every output instant, listed in particles.pvd (output.vtu = false: none);
@@ -274,6 +291,7 @@ class ReportObserver final : public RunObserver<D> {
     fmt::print("sph: {} after {} steps, t = {:.6g}, wall {:.2f} s (render {:.2f} s)\n", end.reason,
                s.step_count(), s.time(), wall, render_seconds());
     fmt::print("{}\n", time_breakdown(s.timings(), wall));
+    fmt::print("particle disorder rms at the end: {:.3g}\n", s.disorder_rms());
     for (const auto& line : res.summary) fmt::print("{}\n", line);
   }
 
@@ -296,6 +314,7 @@ class ReportObserver final : public RunObserver<D> {
         s.step_count(), s.time(), wall, render_seconds(), s.particles().size());
     summary << fmt::format("wall_reflections,{}\n", s.wall_reflections());
     summary << fmt::format("poisson_cg_iterations,{}\n", s.poisson_cg_iterations());
+    summary << fmt::format("disorder_rms,{:.6g}\n", s.disorder_rms());
     const auto& timing = s.timings();
     for (int part = 0; part < static_cast<int>(StepPart::Count); ++part)
       summary << fmt::format("seconds_{},{:.6g}\n", StepTimings::name(static_cast<StepPart>(part)),

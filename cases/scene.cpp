@@ -526,6 +526,8 @@ void build_scheme(const io::Config& cfg, double dx, SolverParams<D>& p) {
   p.projection_passes = static_cast<int>(cfg.get_int("scheme.projection_passes"));
   p.refactor_density_matrix = cfg.get_string("scheme.density_matrix") == "refactor";
   p.poisson_tolerance = cfg.get_float("scheme.poisson_tolerance");
+  p.shifting = *parse_shifting(cfg.get_string("scheme.shifting"));
+  p.shifting_coefficient = cfg.get_float("scheme.shifting_coefficient");
 }
 
 // [time] and [stability]: the step and its limits, the end of the run; a run without a fixed

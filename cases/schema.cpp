@@ -21,6 +21,11 @@ std::vector<std::string> side_kind_names() {
   for (SideKind k : kSideKinds) v.emplace_back(to_string(k));
   return v;
 }
+std::vector<std::string> shifting_names() {
+  std::vector<std::string> v;
+  for (const auto& n : kShiftingNames) v.emplace_back(n.name);
+  return v;
+}
 std::vector<std::string> eos_names() {
   std::vector<std::string> v;
   for (const auto& n : kEosNames) v.emplace_back(n.name);
@@ -290,7 +295,18 @@ void add_scheme(io::Schema& s) {
                 "How the variable-coefficient matrix of eq. (3.12) is solved: pcg (conjugate "
                 "gradients preconditioned by the constant-coefficient factor) or refactor "
                 "(numeric refactorisation each step, symbolic analysis reused).",
-                {"pcg", "refactor"}));
+                {"pcg", "refactor"}))
+      .add(text("scheme.shifting", to_string(defaults.shifting),
+                "Particle shifting after the corrections, which keeps the particles evenly spread: "
+                "none (the paper's method) or fickian (Lind et al. 2012: each particle moves by "
+                "-D grad C down the gradient of the particle concentration C, velocity corrected "
+                "to first order; no shift through walls, across the interface of two fluids, nor "
+                "of inlet and outlet zone particles). Any scheme.",
+                shifting_names()))
+      .add(num("scheme.shifting_coefficient", defaults.shifting_coefficient, "",
+               "Coefficient A of the shifting's diffusion coefficient D = A h |U|max dt (m^2; "
+               "|U|max the largest particle speed; capped at h^2 / 2, one shift at most 0.2 h).",
+               0.0, false, 20.0));
 }
 
 void add_time(io::Schema& s) {

@@ -140,6 +140,7 @@ std::string inconsistency(const Checkpoint& c) {
   const std::size_t n = c.size();
   std::string why;
   for_each_field(c, [&](const FieldInfo& f, const auto& v) {
+    if (f.checkpoint == nullptr) return;  // a derived field
     const std::size_t want = n * static_cast<std::size_t>(f.components(c.dimension));
     if (why.empty() && v.size() != want) {
       why =
@@ -153,7 +154,8 @@ std::string inconsistency(const Checkpoint& c) {
   if (c.step < 0) return fmt::format("step is {} (must not be negative)", c.step);
   for_each_field(c, [&](const FieldInfo& f, const auto& v) {
     if constexpr (std::is_floating_point_v<typename std::decay_t<decltype(v)>::value_type>) {
-      if (why.empty() && f.finite) why = non_finite(f.checkpoint, v, f.components(c.dimension));
+      if (why.empty() && f.finite && f.checkpoint != nullptr)
+        why = non_finite(f.checkpoint, v, f.components(c.dimension));
     }
   });
   return why;
@@ -249,6 +251,7 @@ class Writer {
     Handle parts(H5Gcreate2(file, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
     if (!parts.ok()) fail("cannot create group '/particles'");
     for_each_field(c, [&](const FieldInfo& f, const auto& v) {
+      if (f.checkpoint == nullptr) return;  // a derived field
       using T = typename std::decay_t<decltype(v)>::value_type;
       const std::vector<hsize_t> dims =
           f.shape == FieldShape::Vector ? std::vector<hsize_t>{n, dim} : std::vector<hsize_t>{n};
@@ -340,6 +343,7 @@ class Reader {
     const auto ud = static_cast<hsize_t>(dim);
     const char* p = "/particles/";
     for_each_field(c, [&](const FieldInfo& f, auto& v) {
+      if (f.checkpoint == nullptr) return;  // a derived field
       using T = typename std::decay_t<decltype(v)>::value_type;
       const std::vector<hsize_t> dims =
           f.shape == FieldShape::Vector ? std::vector<hsize_t>{un, ud} : std::vector<hsize_t>{un};

@@ -54,7 +54,9 @@ Checkpoint to_checkpoint(const SolverState<D>& state, const std::string& scene,
   c.step = state.step;
   c.dt = state.last_dt;
   const Particles<D>& ps = state.particles;
-  for_each_field(ps, c, [](const FieldInfo&, const auto& from, auto& to) { flatten<D>(from, to); });
+  for_each_field(ps, c, [](const FieldInfo& f, const auto& from, auto& to) {
+    if (f.checkpoint != nullptr) flatten<D>(from, to);  // derived fields are not saved
+  });
   c.next_id = ps.size() ? *std::max_element(ps.id.begin(), ps.id.end()) + 1 : 0;
   c.scalars["wall_reflections"] = static_cast<double>(state.wall_reflections);
   if (state.open_boundaries) {  // the inlet state: slots, mass counters, ids, random numbers
@@ -78,8 +80,11 @@ SolverState<D> state_from_checkpoint(const Checkpoint& c, const std::filesystem:
     throw IoError(fmt::format("checkpoint '{}': saved by scene '{}', not '{}' ({})", file.string(),
                               c.scene, scene, case_origin));
   SolverState<D> state;
-  for_each_field(c, state.particles, [&](const FieldInfo&, const auto& from, auto& to) {
-    unflatten<D>(from, c.size(), to);
+  for_each_field(c, state.particles, [&](const FieldInfo& f, const auto& from, auto& to) {
+    if (f.checkpoint != nullptr)
+      unflatten<D>(from, c.size(), to);
+    else
+      to.assign(c.size(), zero_value<typename std::decay_t<decltype(to)>::value_type>());
   });
   state.time = c.time;
   state.step = c.step;

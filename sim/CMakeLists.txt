@@ -27,5 +27,6 @@ add_library(sph_sim STATIC
   pressure_schemes.cpp
   equation_of_state.cpp
   solver.cpp
+  particle_shifting.cpp
 )
 target_link_libraries(sph_sim PUBLIC sph_core sph_aux_mesh PRIVATE sph_warnings)

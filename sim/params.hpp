@@ -54,6 +54,11 @@ struct SolverParams {
       false;                        // (3.12): refactor per step instead of PCG with fixed factor
   double poisson_tolerance = 1e-4;  // relative residual at which the PCG solves stop
 
+  // Particle shifting after the corrections (sim/particle_shifting.hpp): the method and its
+  // dimensionless coefficient A of the diffusion coefficient D = A h |U|max dt.
+  Shifting shifting = Shifting::None;
+  double shifting_coefficient = 2.0;
+
   // Open boundaries (inlet and outlet sides, section 4.4).
   double spacing = 0.0;    // initial particle spacing dx: size of the particles created at an inlet
                            // (0: h / 1.3)

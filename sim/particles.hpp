@@ -19,7 +19,9 @@ namespace sph {
 // The particle fields, in the order they are stored, checkpointed and written. One line each:
 //   X(member, scalar type, shape, checkpoint dataset, .vtu point array, finite, meaning)
 // shape: Scalar (one value per particle) or Vector (D components; D in a checkpoint, zero-padded
-// to 3 in a .vtu). checkpoint dataset: its name in the checkpoint's /particles group.
+// to 3 in a .vtu). checkpoint dataset: its name in the checkpoint's /particles group, or nullptr
+// for a derived field (computed from the others for the output, not part of the restart state:
+// not checkpointed, zero in a state read from a checkpoint).
 // .vtu point array: its name in particles_<step>.vtu, or nullptr when not written as a point
 // array (the positions are the .vtu's points). finite: a checkpoint holding a non-finite value of
 // the field is refused.
@@ -34,7 +36,9 @@ namespace sph {
     "pressures (physical pressure written to output)")                                           \
   X(phase, std::int32_t, Scalar, "phase",    "phase",    false,                                  \
     "fluid index, 0 for single-fluid scenes")                                                    \
-  X(id,    std::int64_t, Scalar, "id",       "id",       false, "unique, stable identifiers")
+  X(id,    std::int64_t, Scalar, "id",       "id",       false, "unique, stable identifiers") \
+  X(disorder, double,    Scalar, nullptr,    "disorder", false,                                  \
+    "derived: kernel number density / the lattice's - 1 (sim/disorder.hpp)")
 // clang-format on
 
 enum class FieldShape { Scalar, Vector };
@@ -43,7 +47,7 @@ enum class FieldShape { Scalar, Vector };
 struct FieldInfo {
   const char* name;        // the C++ member of Particles and ParticleView
   FieldShape shape;        // one value or D components per particle
-  const char* checkpoint;  // dataset in the checkpoint's /particles group
+  const char* checkpoint;  // dataset in the checkpoint's /particles group, nullptr: derived
   const char* vtu;         // point array of the .vtu, nullptr: not written as a point array
   bool finite;             // a checkpoint with a non-finite value is refused
   const char* meaning;

@@ -38,6 +38,31 @@ inline constexpr std::array<EosName, 2> kEosNames{{
     {Eos::Tait, "tait"},
 }};
 
+// The particle regulariser (sim/particle_shifting.hpp).
+enum class Shifting {
+  None,     // the paper's method: particles move with the flow only
+  Fickian,  // Fickian shifting down the gradient of the particle concentration (Lind et al. 2012)
+};
+struct ShiftingName {
+  Shifting shifting;
+  const char* name;
+};
+inline constexpr std::array<ShiftingName, 2> kShiftingNames{{
+    {Shifting::None, "none"},
+    {Shifting::Fickian, "fickian"},
+}};
+
+inline const char* to_string(Shifting s) {
+  for (const auto& n : kShiftingNames)
+    if (n.shifting == s) return n.name;
+  return "?";
+}
+inline std::optional<Shifting> parse_shifting(std::string_view name) {
+  for (const auto& n : kShiftingNames)
+    if (name == n.name) return n.shifting;
+  return std::nullopt;
+}
+
 inline const char* to_string(Scheme s) {
   for (const auto& n : kSchemeNames)
     if (n.scheme == s) return n.name;

@@ -1,5 +1,7 @@
 #include "solver.hpp"
 
+#include "disorder.hpp"
+#include "particle_shifting.hpp"
 #include "pressure_schemes.hpp"
 
 #include "sph_sums.hpp"
@@ -59,6 +61,8 @@ Solver<D>::Solver(const SolverParams<D>& params, Particles<D> initial, double ti
     cell_bounds.hi[k] += kernel_.support();
   }
   nb_.set_cell_bounds(open_.extend(cell_bounds));
+  lattice_number_density_ =
+      lattice_number_density(kernel_, params_.spacing > 0 ? params_.spacing : params_.h / 1.3);
   scheme_ = make_pressure_scheme(scheme_context());
   if (params_.dt <= 0 && !std::isfinite(limits().min()))
     throw std::invalid_argument(
@@ -104,9 +108,10 @@ void Solver<D>::step(double dt) {
   scheme_->correct_velocity(dt);
   move_particles(dt);
   scheme_->correct_positions();
-  // A particle regulariser (particle shifting) will move the particles here, after the density
-  // correction and before the walls reflect them.
   wall_reflections_ += reflect_at_walls(ps_, params_);
+  // The particle regulariser (particle shifting), after the density correction and after the walls
+  // reflected the particles that grazed them, so that the mirrors see every particle inside.
+  if (params_.shifting != Shifting::None) regularise(dt);
   time_ += dt;
   ++step_;
   last_dt_ = dt;
@@ -179,6 +184,16 @@ void Solver<D>::move_particles(double dt) {
 }
 
 template <int D>
+void Solver<D>::regularise(double dt) {
+  std::vector<char> frozen;
+  if (!open_.empty()) {
+    frozen.resize(ps_.size());
+    for (std::size_t a = 0; a < ps_.size(); ++a) frozen[a] = open_.in_zone(a) ? 1 : 0;
+  }
+  shift_particles(ps_, nb_, kernel_, params_, dt, frozen);
+}
+
+template <int D>
 void Solver<D>::evaluate_state() {
   if (nb_.current())
     nb_.refresh_velocities(ps_);
@@ -215,6 +230,7 @@ void Solver<D>::compute_diagnostics() {
   diag_ = sph::compute_diagnostics(ps_, params_, open_);
   mesh_rms_pending_ = scheme_->uses_mesh();
   divergence_current_ = false;
+  disorder_current_ = false;
 }
 
 template <int D>
@@ -299,6 +315,38 @@ double Solver<D>::divergence_rms() const {
   divergence_rms_ = std::sqrt(dsum / static_cast<double>(std::max<std::size_t>(n, 1)));
   divergence_current_ = true;
   return divergence_rms_;
+}
+
+template <int D>
+const std::vector<double>& Solver<D>::disorder() const {
+  // As divergence_rms: once per state, and after a failed step the last values stand.
+  if (disorder_current_ || !nb_.current()) return disorder_;
+  nb_.list_pairs();  // timed as the neighbourhood
+  PartTimer timer(timings_, StepPart::Checks);
+  disorder_ = particle_disorder(nb_, kernel_, lattice_number_density_);
+  disorder_current_ = true;
+  return disorder_;
+}
+
+template <int D>
+double Solver<D>::disorder_rms() const {
+  const auto& d = disorder();
+  double sum = 0.0;
+  std::size_t count = 0;
+  for (std::size_t a = 0; a < d.size(); ++a) {
+    if (!open_.empty() && open_.zone_of(ps_.r[a]) != Zone::Fluid) continue;
+    sum += d[a] * d[a];
+    ++count;
+  }
+  return count ? std::sqrt(sum / static_cast<double>(count)) : 0.0;
+}
+
+template <int D>
+ParticleView<D> Solver<D>::view() const {
+  ParticleView<D> v = make_view(ps_, time_, step_, params_.domain);
+  const auto& d = disorder();
+  if (d.size() == ps_.size()) v.disorder = d;
+  return v;
 }
 
 template <int D>

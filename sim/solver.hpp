@@ -45,7 +45,8 @@ class Solver {
 
   const SolverParams<D>& params() const { return params_; }
   const Particles<D>& particles() const { return ps_; }
-  ParticleView<D> view() const { return make_view(ps_, time_, step_, params_.domain); }
+  // The particle fields with the derived ones (disorder) of the current state.
+  ParticleView<D> view() const;
   double time() const { return time_; }
   long step_count() const { return step_; }
   double last_dt() const { return last_dt_; }
@@ -67,6 +68,10 @@ class Solver {
   // RMS of the SPH velocity divergence at the particles, for the current state (computed on
   // demand).
   double divergence_rms() const;
+  // The particle disorder (disorder.hpp) of the current state per particle, and its RMS over the
+  // particles outside the inlet and outlet zones: computed when asked for, once per state.
+  const std::vector<double>& disorder() const;
+  double disorder_rms() const;
   // The limits for the current state (|U|max from the particles or the velocity scale).
   TimeStepLimits limits() const;
   // The time step the next step() will take.
@@ -116,6 +121,7 @@ class Solver {
   void compute_accelerations();        // dU/dt at r^n, eq. (2.9), with the body force
   void predict_velocities(double dt);  // U* = U^n + dt dU/dt, eq. (4.1)
   void move_particles(double dt);      // r~ = r^n + dt U^{n+1}
+  void regularise(double dt);          // particle shifting (particle_shifting.hpp)
   // The state at the new positions: neighbourhood, density (2.7), pressure, diagnostics.
   void evaluate_state();
   void compute_density();
@@ -140,6 +146,11 @@ class Solver {
   // divergence_rms() of the current state, computed on first request (a cache of a const query).
   mutable double divergence_rms_ = 0.0;
   mutable bool divergence_current_ = false;
+  // disorder() of the current state, computed on first request, against the lattice's number
+  // density.
+  double lattice_number_density_ = 1.0;
+  mutable std::vector<double> disorder_;
+  mutable bool disorder_current_ = false;
 
   std::vector<Vec<D>> acc_;
   std::vector<double> sum_;

@@ -63,6 +63,7 @@ Checkpoint sample(int dim, std::size_t n, bool extras) {
   c.dt = 1.0 / 3.0e4;
   // Every particle field of the list: floating-point ones tricky, integer ones spread out.
   sph::for_each_field(c, [&](const sph::FieldInfo& f, auto& v) {
+    if (f.checkpoint == nullptr) return;  // a derived field: not checkpointed
     using T = typename std::decay_t<decltype(v)>::value_type;
     const std::size_t count = n * static_cast<std::size_t>(f.components(dim));
     if constexpr (std::is_floating_point_v<T>) {

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "io/checkpoint.hpp"
+#include "io/checkpoint_state.hpp"
 #include "io/output.hpp"
 #include "sim/particles.hpp"
 
@@ -73,8 +74,11 @@ TEST(ParticleFields, ListIsComplete) {
   std::set<std::string> names, datasets, arrays;
   for (const FieldInfo& f : kParticleFields) {
     EXPECT_TRUE(names.insert(f.name).second) << f.name;
-    ASSERT_NE(f.checkpoint, nullptr) << f.name;
-    EXPECT_TRUE(datasets.insert(f.checkpoint).second) << f.checkpoint;
+    if (f.checkpoint != nullptr) {
+      EXPECT_TRUE(datasets.insert(f.checkpoint).second) << f.checkpoint;
+    } else {
+      EXPECT_NE(f.vtu, nullptr) << f.name;  // a derived field exists for the output
+    }
     if (f.vtu != nullptr) {
       EXPECT_TRUE(arrays.insert(f.vtu).second) << f.vtu;
     }
@@ -84,6 +88,7 @@ TEST(ParticleFields, ListIsComplete) {
   EXPECT_EQ(sph::kParticleFieldCount, names.size());
   EXPECT_STREQ(sph::field_info(sph::Field::u).name, "u");
   EXPECT_STREQ(sph::field_info(sph::Field::id).checkpoint, "id");
+  EXPECT_EQ(sph::field_info(sph::Field::disorder).checkpoint, nullptr);  // derived
   EXPECT_EQ(sph::field_info(sph::Field::m).vtu, nullptr);  // masses are not written to the .vtu
   EXPECT_EQ(sph::field_info(sph::Field::r).shape, FieldShape::Vector);
   EXPECT_EQ(sph::field_info(sph::Field::r).components(3), 3);
@@ -137,7 +142,8 @@ TEST_F(FieldFiles, EveryFieldIsACheckpointDataset) {
   const Particles<2> ps = tagged<2>(3);
   sph::io::Checkpoint c;
   c.dimension = 2;
-  for_each_field(ps, c, [&](const FieldInfo&, const auto& from, auto& to) {
+  for_each_field(ps, c, [&](const FieldInfo& f, const auto& from, auto& to) {
+    if (f.checkpoint == nullptr) return;
     for (const auto& v : from) {
       if constexpr (requires { v.size(); }) {
         for (int k = 0; k < 2; ++k) to.push_back(v[k]);
@@ -151,6 +157,7 @@ TEST_F(FieldFiles, EveryFieldIsACheckpointDataset) {
   const hid_t h = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   ASSERT_GE(h, 0);
   for (const FieldInfo& f : kParticleFields) {
+    if (f.checkpoint == nullptr) continue;  // a derived field: no dataset
     const std::string path = std::string("/particles/") + f.checkpoint;
     ASSERT_GT(H5Lexists(h, path.c_str(), H5P_DEFAULT), 0) << path;
     const hid_t d = H5Dopen2(h, path.c_str(), H5P_DEFAULT);
@@ -170,6 +177,9 @@ TEST_F(FieldFiles, EveryFieldIsACheckpointDataset) {
   for_each_field(c, back, [&](const FieldInfo& f, const auto& a, const auto& b) {
     EXPECT_EQ(a, b) << f.name;
   });
+  // A derived field comes back from a state as zeros.
+  const auto state = sph::io::state_from_checkpoint<2>(back, file, "", "");
+  EXPECT_EQ(state.particles.disorder, std::vector<double>(3, 0.0));
 }
 
 // The .vtu has a point array for each field with a .vtu name, and none for the others.

@@ -1,0 +1,134 @@
+#include "particle_shifting.hpp"
+
+#include "mirror_particles.hpp"
+#include "walls.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sph {
+
+namespace {
+
+// Lind et al. (2012)'s tensile-instability term: R and n of (1 + R (W_ab / W(dx))^n).
+constexpr double kTensileR = 0.2;
+constexpr int kTensileN = 4;
+// Bounds of the diffusion coefficient (h^2 / 2, the explicit diffusion's stability bound) and of
+// one shift (a fifth of h), so that no step moves a particle by more than a fraction of its
+// spacing.
+constexpr double kMaxDiffusion = 0.5;
+constexpr double kMaxShift = 0.2;
+
+// The concentration gradient (with the tensile term) and, with several fluids, the gradient of the
+// colour function "another fluid than a's" at every real particle.
+template <int D>
+void concentration_gradients(const Particles<D>& ps, const Neighbourhood<D>& nb,
+                             const CubicSpline<D>& kernel, double w_dx, std::vector<Vec<D>>& grad_c,
+                             std::vector<Vec<D>>& grad_colour) {
+  const std::size_t n = ps.size();
+  const auto& m = nb.m();
+  const auto& rho = nb.rho();
+  const bool multiphase = !grad_colour.empty();
+  nb.for_each_pair([&](int a, int b, const Vec<D>& rab, double r) {
+    const double q = kernel.value(r) / w_dx;
+    const Vec<D> g = kernel.gradient(rab, r);
+    const Vec<D> gt = (1.0 + kTensileR * std::pow(q, kTensileN)) * g;
+    const bool b_real = static_cast<std::size_t>(b) < n;
+    grad_c[a] += (m[b] / rho[b]) * gt;
+    if (b_real) grad_c[b] -= (m[a] / rho[a]) * gt;
+    if (multiphase && ps.phase[a] != ps.phase[nb.source(b)]) {
+      grad_colour[a] += (m[b] / rho[b]) * g;
+      if (b_real) grad_colour[b] -= (m[a] / rho[a]) * g;
+    }
+  });
+}
+
+// Removes what the boundaries forbid from a shift: the wall-normal component within the support
+// of a wall, the component across the interface of two fluids.
+template <int D>
+void constrain_shift(const Vec<D>& x, const Vec<D>& grad_colour, const SolverParams<D>& params,
+                     double support, Vec<D>& dr) {
+  for (int k = 0; k < D; ++k)
+    for (int s = 0; s < 2; ++s) {
+      if (!is_wall(params.sides[k][s].kind)) continue;
+      const double dist = s ? params.domain.hi[k] - x[k] : x[k] - params.domain.lo[k];
+      if (dist < support) dr[k] = 0.0;
+    }
+  const double gn = grad_colour.norm();
+  if (gn > 0) {
+    const Vec<D> nrm = grad_colour / gn;
+    dr -= dr.dot(nrm) * nrm;
+  }
+}
+
+}  // namespace
+
+template <int D>
+ShiftingResult<D> particle_shifts(const Particles<D>& ps, const Neighbourhood<D>& nb,
+                                  const CubicSpline<D>& kernel, const SolverParams<D>& params,
+                                  double dt, const std::vector<char>& frozen) {
+  const std::size_t n = ps.size();
+  ShiftingResult<D> res;
+  res.shift.assign(n, Vec<D>::Zero());
+  res.velocity.assign(n, Vec<D>::Zero());
+  if (params.shifting == Shifting::None || n == 0) return res;
+  const double h = params.h;
+  const double dx = params.spacing > 0 ? params.spacing : h / 1.3;
+  std::vector<Vec<D>> grad_c(n, Vec<D>::Zero());
+  std::vector<Vec<D>> grad_colour(params.phases.size() > 1 ? n : 0, Vec<D>::Zero());
+  concentration_gradients(ps, nb, kernel, kernel.value(dx), grad_c, grad_colour);
+  // The largest particle speed, not each particle's own: at a stagnation point, where the flow
+  // piles the particles up, the particle's speed is zero.
+  double umax = 0.0;
+  for (const auto& u : ps.u) umax = std::max(umax, u.norm());
+  const double diff = std::min(params.shifting_coefficient * h * umax * dt, kMaxDiffusion * h * h);
+  for (std::size_t a = 0; a < n; ++a) {
+    if (!frozen.empty() && frozen[a]) continue;
+    if (!params.domain.contains(ps.r[a])) continue;
+    Vec<D> dr = -diff * grad_c[a];
+    const double len = dr.norm();
+    if (len > kMaxShift * h) dr *= kMaxShift * h / len;
+    constrain_shift<D>(ps.r[a], grad_colour.empty() ? Vec<D>::Zero() : grad_colour[a], params,
+                       kernel.support(), dr);
+    res.shift[a] = dr;
+  }
+  // The first-order velocity correction (delta r_a . grad) U_a.
+  const auto& m = nb.m();
+  const auto& rho = nb.rho();
+  const auto& u = nb.u();
+  nb.for_each_pair([&](int a, int b, const Vec<D>& rab, double r) {
+    const Vec<D> g = kernel.gradient(rab, r);
+    const Vec<D> uba = u[b] - u[a];
+    res.velocity[a] += (m[b] / rho[b]) * g.dot(res.shift[a]) * uba;
+    if (static_cast<std::size_t>(b) < n)
+      res.velocity[b] += (m[a] / rho[a]) * g.dot(res.shift[b]) * uba;  // (U_a - U_b) grad_b W
+  });
+  return res;
+}
+
+template <int D>
+void shift_particles(Particles<D>& ps, Neighbourhood<D>& nb, const CubicSpline<D>& kernel,
+                     const SolverParams<D>& params, double dt, const std::vector<char>& frozen) {
+  if (params.shifting == Shifting::None) return;
+  nb.build(ps);
+  const ShiftingResult<D> res = particle_shifts(ps, nb, kernel, params, dt, frozen);
+  for (std::size_t a = 0; a < ps.size(); ++a) {
+    ps.r[a] += res.shift[a];
+    ps.u[a] += res.velocity[a];
+  }
+  wrap_periodic(ps.r, params);
+  nb.invalidate();
+}
+
+#define SPH_SHIFTING_INSTANTIATE(D)                                                            \
+  template ShiftingResult<D> particle_shifts<D>(const Particles<D>&, const Neighbourhood<D>&,  \
+                                                const CubicSpline<D>&, const SolverParams<D>&, \
+                                                double, const std::vector<char>&);             \
+  template void shift_particles<D>(Particles<D>&, Neighbourhood<D>&, const CubicSpline<D>&,    \
+                                   const SolverParams<D>&, double, const std::vector<char>&);
+SPH_SHIFTING_INSTANTIATE(1)
+SPH_SHIFTING_INSTANTIATE(2)
+SPH_SHIFTING_INSTANTIATE(3)
+#undef SPH_SHIFTING_INSTANTIATE
+
+}  // namespace sph

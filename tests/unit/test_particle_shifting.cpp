@@ -1,0 +1,258 @@
+// Particle shifting (sim/particle_shifting.hpp) and the disorder measure (sim/disorder.hpp): what
+// the shift conserves and what the boundaries forbid.
+#include "sim/disorder.hpp"
+#include "sim/particle_shifting.hpp"
+#include "sim/solver.hpp"
+#include "sim/walls.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+#include <random>
+
+namespace sph {
+namespace {
+
+constexpr int kN = 20;
+constexpr double kDx = 1.0 / kN;
+
+SolverParams<2> params() {
+  SolverParams<2> p;
+  p.h = 1.3 * kDx;
+  p.spacing = kDx;
+  p.nu = 0.01;
+  p.scheme = Scheme::ProjectionDensity;
+  p.shifting = Shifting::Fickian;
+  p.shifting_coefficient = 2.0;
+  return p;
+}
+
+// A jittered lattice in the unit box with a swirling velocity; phase 1 above y = 0.5 when
+// `two_fluids`.
+Particles<2> particles(bool two_fluids) {
+  Particles<2> ps;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-0.25, 0.25);
+  for (int j = 0; j < kN; ++j)
+    for (int i = 0; i < kN; ++i) {
+      const Vec<2> x((i + 0.5 + u(rng)) * kDx, (j + 0.5 + u(rng)) * kDx);
+      const int phase = two_fluids && j >= kN / 2 ? 1 : 0;
+      ps.push_back(x, Vec<2>(x[1] - 0.5, 0.5 - x[0]), kDx * kDx, 1.0, phase, j * kN + i);
+    }
+  return ps;
+}
+
+struct Shifted {
+  ShiftingResult<2> res;
+  std::unique_ptr<Neighbourhood<2>> nb;
+};
+
+Shifted shifts(const SolverParams<2>& p, const Particles<2>& ps, const std::vector<char>& frozen,
+               const CubicSpline<2>& w, StepTimings& timings) {
+  Shifted s;
+  s.nb = std::make_unique<Neighbourhood<2>>(p, w, timings);
+  s.nb->set_cell_bounds(Box<2>{Vec<2>::Constant(-w.support()), Vec<2>::Constant(1 + w.support())});
+  s.nb->build(ps);
+  s.res = particle_shifts(ps, *s.nb, w, p, 0.01, frozen);
+  return s;
+}
+
+double max_norm(const std::vector<Vec<2>>& v) {
+  double m = 0;
+  for (const auto& x : v) m = std::max(m, x.norm());
+  return m;
+}
+
+TEST(ParticleShifting, NoneLeavesTheParticlesAlone) {
+  auto p = params();
+  p.shifting = Shifting::None;
+  const CubicSpline<2> w(p.h);
+  StepTimings t;
+  auto ps = particles(false);
+  const auto before = ps;
+  Neighbourhood<2> nb(p, w, t);
+  nb.set_cell_bounds(Box<2>{Vec<2>::Constant(-1), Vec<2>::Constant(2)});
+  shift_particles(ps, nb, w, p, 0.01, {});
+  EXPECT_EQ(ps.r, before.r);
+  EXPECT_EQ(ps.u, before.u);
+}
+
+// Mass and phase untouched, every particle stays inside the walled box, and within the support of
+// a wall the shift has no component normal to it.
+TEST(ParticleShifting, ConservesMassAndPhaseAndRespectsWalls) {
+  const auto p = params();
+  const CubicSpline<2> w(p.h);
+  StepTimings t;
+  auto ps = particles(false);
+  const auto before = ps;
+  const Shifted s = shifts(p, ps, {}, w, t);
+  ASSERT_GT(max_norm(s.res.shift), 1e-6);  // a disordered set does shift
+  EXPECT_LE(max_norm(s.res.shift), 0.2 * p.h + 1e-15);
+  for (std::size_t a = 0; a < ps.size(); ++a)
+    for (int k = 0; k < 2; ++k) {
+      const double dist = std::min(ps.r[a][k], 1.0 - ps.r[a][k]);
+      if (dist < w.support()) {
+        EXPECT_EQ(s.res.shift[a][k], 0.0) << a;
+      }
+    }
+  Neighbourhood<2> nb(p, w, t);
+  nb.set_cell_bounds(Box<2>{Vec<2>::Constant(-w.support()), Vec<2>::Constant(1 + w.support())});
+  shift_particles(ps, nb, w, p, 0.01, {});
+  ASSERT_EQ(ps.size(), before.size());
+  EXPECT_EQ(ps.m, before.m);
+  EXPECT_EQ(ps.phase, before.phase);
+  EXPECT_EQ(ps.id, before.id);
+  for (const auto& x : ps.r) EXPECT_TRUE(p.domain.contains(x)) << x.transpose();
+  EXPECT_FALSE(nb.current());
+}
+
+// Periodic sides: the particles near them shift across and wrap to the other side.
+TEST(ParticleShifting, WrapsAtPeriodicSides) {
+  auto p = params();
+  for (int k = 0; k < 2; ++k)
+    for (int s = 0; s < 2; ++s) p.sides[k][s].kind = SideKind::Periodic;
+  const CubicSpline<2> w(p.h);
+  StepTimings t;
+  auto ps = particles(false);
+  const Shifted s = shifts(p, ps, {}, w, t);
+  bool near_side_shifts = false;
+  for (std::size_t a = 0; a < ps.size(); ++a)
+    near_side_shifts |= ps.r[a][0] < w.support() && std::abs(s.res.shift[a][0]) > 0;
+  EXPECT_TRUE(near_side_shifts);  // no wall: full freedom near the periodic sides
+  Neighbourhood<2> nb(p, w, t);
+  nb.set_cell_bounds(Box<2>{Vec<2>::Constant(-w.support()), Vec<2>::Constant(1 + w.support())});
+  shift_particles(ps, nb, w, p, 0.01, {});
+  for (const auto& x : ps.r) {
+    EXPECT_GE(x.minCoeff(), 0.0);
+    EXPECT_LT(x.maxCoeff(), 1.0);
+  }
+}
+
+// Two fluids: a particle with a neighbour of the other fluid shifts only along the interface,
+// normal to the gradient of the colour function.
+TEST(ParticleShifting, OnlyAlongATwoFluidInterface) {
+  auto p = params();
+  p.phases = {PhaseParams{1.0, 0.01}, PhaseParams{2.0, 0.01}};
+  const CubicSpline<2> w(p.h);
+  StepTimings t;
+  const auto ps = particles(true);
+  const Shifted s = shifts(p, ps, {}, w, t);
+  int at_interface = 0;
+  for (std::size_t a = 0; a < ps.size(); ++a) {
+    if (ps.r[a][0] < w.support() || ps.r[a][0] > 1 - w.support()) continue;  // walls
+    Vec<2> colour = Vec<2>::Zero();  // brute force: sum over the other fluid's neighbours
+    for (std::size_t b = 0; b < ps.size(); ++b) {
+      const Vec<2> rab = ps.r[a] - ps.r[b];
+      if (ps.phase[b] != ps.phase[a] && rab.norm() < w.support())
+        colour += (ps.m[b] / ps.rho[b]) * w.gradient(rab, rab.norm());
+    }
+    if (colour.norm() == 0) continue;
+    ++at_interface;
+    EXPECT_NEAR(s.res.shift[a].dot(colour.normalized()), 0.0, 1e-15) << a;
+  }
+  EXPECT_GT(at_interface, kN);
+}
+
+// Frozen (inlet and outlet zone) particles neither shift nor have their velocity corrected.
+TEST(ParticleShifting, FrozenParticlesStay) {
+  const auto p = params();
+  const CubicSpline<2> w(p.h);
+  StepTimings t;
+  const auto ps = particles(false);
+  std::vector<char> frozen(ps.size(), 0);
+  for (std::size_t a = 0; a < ps.size(); ++a) frozen[a] = ps.r[a][1] > 0.5;
+  const Shifted s = shifts(p, ps, frozen, w, t);
+  for (std::size_t a = 0; a < ps.size(); ++a)
+    if (frozen[a]) {
+      EXPECT_EQ(s.res.shift[a], Vec<2>::Zero());
+      EXPECT_EQ(s.res.velocity[a], Vec<2>::Zero());
+    }
+}
+
+// The velocity correction is (delta r . grad) U with the SPH gradient: for a linear velocity
+// field, away from the walls (whose mirrors reverse U), the exact change to the SPH gradient's
+// accuracy on a disordered set.
+TEST(ParticleShifting, VelocityFollowsToFirstOrder) {
+  auto p = params();
+  const CubicSpline<2> w(p.h);
+  StepTimings t;
+  const auto ps = particles(false);
+  const Shifted s = shifts(p, ps, {}, w, t);
+  double err = 0, size = 0;
+  for (std::size_t a = 0; a < ps.size(); ++a) {
+    if ((ps.r[a].array() < 2 * w.support()).any() || (ps.r[a].array() > 1 - 2 * w.support()).any())
+      continue;
+    const Vec<2> dr = s.res.shift[a];
+    const Vec<2> exact(dr[1], -dr[0]);  // U = (y - 1/2, 1/2 - x)
+    err += (s.res.velocity[a] - exact).squaredNorm();
+    size += exact.squaredNorm();
+  }
+  ASSERT_GT(size, 0.0);
+  EXPECT_LT(std::sqrt(err / size), 0.5);
+}
+
+// The collapsing lattice of a Taylor-Green vortex (periodic unit box, u = -cos 2 pi x sin 2 pi y,
+// v = sin 2 pi x cos 2 pi y, nu = 0.01, projection-density, h = 1.6 dx, coarse: 25 x 25): the
+// particles pile up at the stagnation points past the warning's threshold without shifting, and
+// stay below it with Fickian shifting.
+double taylor_green_peak_disorder(Shifting shifting) {
+  constexpr int n = 25;
+  const double dx = 1.0 / n;
+  SolverParams<2> p;
+  for (int k = 0; k < 2; ++k)
+    for (int s = 0; s < 2; ++s) p.sides[k][s].kind = SideKind::Periodic;
+  p.h = 1.6 * dx;
+  p.spacing = dx;
+  p.aux_spacing = dx;
+  p.nu = 0.01;
+  p.velocity_scale = 1.0;
+  p.scheme = Scheme::ProjectionDensity;
+  p.shifting = shifting;
+  Particles<2> ps;
+  const double pi = std::acos(-1.0);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const Vec<2> x((i + 0.5) * dx, (j + 0.5) * dx);
+      const Vec<2> u(-std::cos(2 * pi * x[0]) * std::sin(2 * pi * x[1]),
+                     std::sin(2 * pi * x[0]) * std::cos(2 * pi * x[1]));
+      ps.push_back(x, u, dx * dx, 1.0, 0, j * n + i);
+    }
+  Solver<2> solver(p, std::move(ps));
+  double peak = solver.disorder_rms();
+  while (solver.time() < 1.0) {
+    solver.step();
+    peak = std::max(peak, solver.disorder_rms());
+  }
+  return peak;
+}
+
+TEST(Disorder, WarnsOnTheCollapsingTaylorGreenLatticeUnlessShifted) {
+  EXPECT_GT(taylor_green_peak_disorder(Shifting::None), kDisorderWarning);
+  EXPECT_LT(taylor_green_peak_disorder(Shifting::Fickian), kDisorderWarning);
+}
+
+// The disorder is zero on the lattice (walls mirrored, so full support) and grows with jitter.
+TEST(Disorder, ZeroOnTheLatticeAndGrowsWithJitter) {
+  const auto p = params();
+  const CubicSpline<2> w(p.h);
+  StepTimings t;
+  const double lattice = lattice_number_density(w, kDx);
+  Particles<2> ps;
+  for (int j = 0; j < kN; ++j)
+    for (int i = 0; i < kN; ++i)
+      ps.push_back(Vec<2>((i + 0.5) * kDx, (j + 0.5) * kDx), Vec<2>::Zero(), kDx * kDx, 1.0, 0,
+                   j * kN + i);
+  Neighbourhood<2> nb(p, w, t);
+  nb.set_cell_bounds(Box<2>{Vec<2>::Constant(-w.support()), Vec<2>::Constant(1 + w.support())});
+  nb.build(ps);
+  for (double d : particle_disorder(nb, w, lattice)) EXPECT_NEAR(d, 0.0, 1e-12);
+  nb.build(particles(false));
+  const auto d = particle_disorder(nb, w, lattice);
+  const double rms = std::sqrt(std::inner_product(d.begin(), d.end(), d.begin(), 0.0) /
+                               static_cast<double>(d.size()));
+  EXPECT_GT(rms, 0.01);
+}
+
+}  // namespace
+}  // namespace sph
