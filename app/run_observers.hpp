@@ -15,6 +15,7 @@
 #include "io/checkpoint_state.hpp"
 #include "io/output.hpp"
 #include "render/render.hpp"
+#include "sim/disorder.hpp"
 
 #include <fmt/format.h>
 
@@ -85,22 +86,38 @@ class DiagnosticsObserver final : public RunObserver<D> {
       log_.emplace(ctx_.restarted ? keep_rows_up_to(file, start_step_) : file,
                    std::vector<std::string>{"step", "time", "dt", "kinetic_energy", "density_rms",
                                             "divergence_rms", "wall_seconds", "mesh_density_rms",
-                                            "max_speed"},
+                                            "max_speed", "disorder_rms"},
                    /*append=*/ctx_.restarted);
     }
     const auto& d = s.diagnostics();
+    const double disorder = s.disorder_rms();
     log_->row({static_cast<double>(s.step_count()), s.time(), s.last_dt(), d.kinetic_energy,
-               d.density_rms, s.divergence_rms(), ctx_.seconds(), s.mesh_density_rms(),
-               d.max_speed});
+               d.density_rms, s.divergence_rms(), ctx_.seconds(), s.mesh_density_rms(), d.max_speed,
+               disorder});
+    warn_disorder(s, disorder);
   }
   // Whether this run computed the state (a restart did not compute the one it starts from).
   bool computed(const Solver<D>& s) const {
     return !ctx_.restarted || s.step_count() != start_step_;
   }
+  // Once per run, at the first row whose particle disorder exceeds that of the run's first row
+  // (a scene may start disordered on purpose) by kDisorderWarning.
+  void warn_disorder(const Solver<D>& s, double disorder) {
+    if (!disorder_start_) disorder_start_ = disorder;
+    if (disorder_warned_ || !(disorder > *disorder_start_ + kDisorderWarning)) return;
+    disorder_warned_ = true;
+    warn(fmt::format(
+        "the particles cluster or open holes: disorder rms {:.3g} (at the start {:.3g}) "
+        "since t = {:.6g} (step {}); see the .vtu array 'disorder', or try "
+        "scheme.shifting = \"fickian\"",
+        disorder, *disorder_start_, s.time(), s.step_count()));
+  }
   const RunContext<D>& ctx_;
   long every_;
   long start_step_;
   std::optional<io::CsvLog> log_;
+  std::optional<double> disorder_start_;
+  bool disorder_warned_ = false;
 };
 
 // The .vtu files that out/particles.pvd lists after `time`, removed: a restart from `time`
@@ -324,6 +341,7 @@ class ReportObserver final : public RunObserver<D> {
     fmt::print("sph: {} after {} steps, t = {:.6g}, wall {:.2f} s (render {:.2f} s)\n", end.reason,
                s.step_count(), s.time(), wall, render_seconds());
     fmt::print("{}\n", time_breakdown(s.timings(), wall));
+    fmt::print("particle disorder rms at the end: {:.3g}\n", s.disorder_rms());
     for (const auto& line : res.summary) fmt::print("{}\n", line);
   }
 
@@ -348,6 +366,7 @@ class ReportObserver final : public RunObserver<D> {
                            ctx_.scene.memory.bytes_per_particle, ctx_.scene.memory.bytes);
     summary << fmt::format("wall_reflections,{}\n", s.wall_reflections());
     summary << fmt::format("poisson_cg_iterations,{}\n", s.poisson_cg_iterations());
+    summary << fmt::format("disorder_rms,{:.6g}\n", s.disorder_rms());
     const auto& timing = s.timings();
     for (int part = 0; part < static_cast<int>(StepPart::Count); ++part)
       summary << fmt::format("seconds_{},{:.6g}\n", StepTimings::name(static_cast<StepPart>(part)),
