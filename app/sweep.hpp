@@ -92,11 +92,7 @@ inline bool sweep_row_stable(const SweepRow& r) {
 }
 
 inline const std::vector<std::string>& sweep_schemes() {
-  static const std::vector<std::string> s = [] {
-    std::vector<std::string> v;
-    for (const auto& n : kSchemeNames) v.emplace_back(n.name);
-    return v;
-  }();
+  static const std::vector<std::string> s = names_of(kSchemeNames);
   return s;
 }
 

@@ -1,7 +1,7 @@
 #include "schema.hpp"
 
-#include "sim/scheme.hpp"
 #include "sim/params.hpp"
+#include "sim/scheme.hpp"
 
 #include <string>
 
@@ -11,24 +11,9 @@ namespace {
 using io::KeySpec;
 using io::ValueType;
 
-std::vector<std::string> scheme_names() {
-  std::vector<std::string> v;
-  for (const auto& n : kSchemeNames) v.emplace_back(n.name);
-  return v;
-}
 std::vector<std::string> side_kind_names() {
   std::vector<std::string> v;
   for (SideKind k : kSideKinds) v.emplace_back(to_string(k));
-  return v;
-}
-std::vector<std::string> shifting_names() {
-  std::vector<std::string> v;
-  for (const auto& n : kShiftingNames) v.emplace_back(n.name);
-  return v;
-}
-std::vector<std::string> eos_names() {
-  std::vector<std::string> v;
-  for (const auto& n : kEosNames) v.emplace_back(n.name);
   return v;
 }
 
@@ -271,11 +256,11 @@ void add_scheme(io::Schema& s) {
              "Time-stepping scheme: wcsph (weakly compressible, equation of state), projection "
              "(divergence projection, eq. 3.4), projection-density (density correction of "
              "positions, eq. 3.12, then the projection; the paper's proposal).",
-             scheme_names()))
+             names_of(kSchemeNames)))
       .add(text("scheme.eos", to_string(defaults.eos),
                 "Equation of state of wcsph: isothermal p = c^2 rho (the paper's 1-D test) or "
                 "Tait p = rho0 c^2 / gamma ((rho/rho0)^gamma - 1).",
-                eos_names()))
+                names_of(kEosNames)))
       .add(num("scheme.sound_speed", defaults.sound_speed, "m/s",
                "Sound speed c of wcsph; 0: 10 x physics.velocity_scale.", 0.0))
       .add(num("scheme.tait_gamma", defaults.tait_gamma, "", "Exponent gamma of the Tait equation.",
@@ -310,7 +295,7 @@ void add_scheme(io::Schema& s) {
                 "-D grad C down the gradient of the particle concentration C, velocity corrected "
                 "to first order; no shift through walls, across the interface of two fluids, nor "
                 "of inlet and outlet zone particles). Any scheme.",
-                shifting_names()))
+                names_of(kShiftingNames)))
       .add(num("scheme.shifting_coefficient", defaults.shifting_coefficient, "",
                "Coefficient A of the shifting's diffusion coefficient D = A h |U|max dt (m^2; "
                "|U|max the largest particle speed; capped at h^2 / 2, one shift at most 0.2 h).",

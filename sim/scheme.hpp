@@ -1,11 +1,12 @@
-// The pressure schemes and equations of state by name: the one table that the solver, the case
-// schema, the scene builder and `sph sweep` read.
+// The pressure schemes, equations of state and particle regularisers by name: the one table of
+// each that the solver, the case schema, the scene builder and `sph sweep` read.
 #pragma once
 
 #include <array>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace sph {
 
@@ -18,70 +19,64 @@ enum class Eos {
   Isothermal,  // p = c^2 rho (the paper's 1-D test, p / rho = const)
   Tait,        // p = (rho0 c^2 / gamma) ((rho / rho0)^gamma - 1)
 };
-
-struct SchemeName {
-  Scheme scheme;
-  const char* name;
-};
-inline constexpr std::array<SchemeName, 3> kSchemeNames{{
-    {Scheme::Wcsph, "wcsph"},
-    {Scheme::Projection, "projection"},
-    {Scheme::ProjectionDensity, "projection-density"},
-}};
-
-struct EosName {
-  Eos eos;
-  const char* name;
-};
-inline constexpr std::array<EosName, 2> kEosNames{{
-    {Eos::Isothermal, "isothermal"},
-    {Eos::Tait, "tait"},
-}};
-
 // The particle regulariser (sim/particle_shifting.hpp).
 enum class Shifting {
   None,     // the paper's method: particles move with the flow only
   Fickian,  // Fickian shifting down the gradient of the particle concentration (Lind et al. 2012)
 };
-struct ShiftingName {
-  Shifting shifting;
+
+// One entry of a name table.
+template <class E>
+struct Named {
+  E value;
   const char* name;
 };
-inline constexpr std::array<ShiftingName, 2> kShiftingNames{{
+
+inline constexpr std::array<Named<Scheme>, 3> kSchemeNames{{
+    {Scheme::Wcsph, "wcsph"},
+    {Scheme::Projection, "projection"},
+    {Scheme::ProjectionDensity, "projection-density"},
+}};
+inline constexpr std::array<Named<Eos>, 2> kEosNames{{
+    {Eos::Isothermal, "isothermal"},
+    {Eos::Tait, "tait"},
+}};
+inline constexpr std::array<Named<Shifting>, 2> kShiftingNames{{
     {Shifting::None, "none"},
     {Shifting::Fickian, "fickian"},
 }};
 
-inline const char* to_string(Shifting s) {
-  for (const auto& n : kShiftingNames)
-    if (n.shifting == s) return n.name;
+// The name of `value` in `table` ("?" if it has none).
+template <class E, std::size_t N>
+const char* name_in(const std::array<Named<E>, N>& table, E value) {
+  for (const auto& n : table)
+    if (n.value == value) return n.name;
   return "?";
 }
-inline std::optional<Shifting> parse_shifting(std::string_view name) {
-  for (const auto& n : kShiftingNames)
-    if (name == n.name) return n.shifting;
+// The value named `name` in `table`, if any.
+template <class E, std::size_t N>
+std::optional<E> parse_name(const std::array<Named<E>, N>& table, std::string_view name) {
+  for (const auto& n : table)
+    if (name == n.name) return n.value;
   return std::nullopt;
+}
+// Every name of `table`, in its order.
+template <class E, std::size_t N>
+std::vector<std::string> names_of(const std::array<Named<E>, N>& table) {
+  std::vector<std::string> v;
+  for (const auto& n : table) v.emplace_back(n.name);
+  return v;
 }
 
-inline const char* to_string(Scheme s) {
-  for (const auto& n : kSchemeNames)
-    if (n.scheme == s) return n.name;
-  return "?";
-}
-inline const char* to_string(Eos e) {
-  for (const auto& n : kEosNames)
-    if (n.eos == e) return n.name;
-  return "?";
-}
+inline const char* to_string(Scheme s) { return name_in(kSchemeNames, s); }
+inline const char* to_string(Eos e) { return name_in(kEosNames, e); }
+inline const char* to_string(Shifting s) { return name_in(kShiftingNames, s); }
 inline std::optional<Scheme> parse_scheme(std::string_view name) {
-  for (const auto& n : kSchemeNames)
-    if (name == n.name) return n.scheme;
-  return std::nullopt;
+  return parse_name(kSchemeNames, name);
 }
-inline std::optional<Eos> parse_eos(std::string_view name) {
-  for (const auto& n : kEosNames)
-    if (name == n.name) return n.eos;
-  return std::nullopt;
+inline std::optional<Eos> parse_eos(std::string_view name) { return parse_name(kEosNames, name); }
+inline std::optional<Shifting> parse_shifting(std::string_view name) {
+  return parse_name(kShiftingNames, name);
 }
 
 }  // namespace sph
