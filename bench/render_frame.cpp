@@ -4,7 +4,7 @@
 //   ninja -C build/release sph_render_frame_bench
 //   build/release/render/sph_render_frame_bench [OUT_DIR] [FRAMES]
 //
-// OUT_DIR (default /tmp/sph-render-bench) receives the last frame of every configuration.
+// OUT_DIR (default output/render-bench) receives the last frame of every configuration.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -33,7 +33,7 @@ double median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
   ::unsetenv("DISPLAY");
-  const std::filesystem::path out = argc > 1 ? argv[1] : "/tmp/sph-render-bench";
+  const std::filesystem::path out = argc > 1 ? argv[1] : "output/render-bench";
   const int frames = argc > 2 ? std::max(1, std::atoi(argv[2])) : 5;
   std::filesystem::create_directories(out);
   const Config configs[] = {

@@ -1,5 +1,5 @@
 // Analytic solutions of the paper's section 5.3 (Morris, Fox & Zhu 1997), plates at y = 0 and y =
-// L. See ../shared/reference/README.md; the paper's eq. (5.2) has the sign of the steady part
+// L. See cases/reference/README.md; the paper's eq. (5.2) has the sign of the steady part
 // reversed.
 #pragma once
 
