@@ -22,22 +22,6 @@ void message(const char* kind, const std::string& msg) {
   fmt::print(stderr, "sph: {}: {}\n", kind, msg);
 }
 
-// Levenshtein distance (insertions, deletions, substitutions).
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
 // The name without its leading dashes ("--out" -> "out").
 std::string bare(const std::string& s) {
   return s.substr(std::min(s.find_first_not_of('-'), s.size()));
@@ -53,7 +37,7 @@ std::string nearest_name(const std::string& word, const std::vector<std::string>
     const std::string b = bare(c);
     const std::size_t reach = std::max<std::size_t>(2, std::max(w.size(), b.size()) / 3);
     const bool prefix = std::min(w.size(), b.size()) >= 3 && (w.starts_with(b) || b.starts_with(w));
-    std::size_t d = edit_distance(w, b);
+    std::size_t d = io::edit_distance(w, b);
     if (d > reach && !prefix) continue;
     if (d < best_d) {
       best_d = d;

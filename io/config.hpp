@@ -16,6 +16,10 @@
 
 namespace sph::io {
 
+// Optimal-string-alignment distance between two names (Levenshtein plus adjacent transpositions),
+// case-insensitive: what the "did you mean" suggestions for keys and options measure.
+std::size_t edit_distance(const std::string& a, const std::string& b);
+
 // Thrown for every problem with a case file or an override; what() is the whole user-facing
 // message, e.g. "cases/cavity.toml: key 'fluid.viscosity': must be > 0, got -1".
 class CaseError : public std::runtime_error {
