@@ -10,6 +10,9 @@
 #   taylor-green  cases/taylor-green.toml at 50^2 with and without the particle shifting, dt
 #               factors 0.5 to 32 (error against cost and the stability edge; issue 14; results in
 #               bench/results/taylor-green-regulariser-2026-12-16.md; about 2 minutes)
+#   cavity-shifting  cases/cavity-re100.toml as shipped (h = 2 dx, mesh at dx) with and without the
+#               particle shifting: 20^2, 40^2, 80^2 to t = 20 (error against Marchi et al. against
+#               wall time) and the stability edge at 20^2 to t = 5, dt factors 0.5 to 8 (issue 14)
 # Each sweep writes into OUT/<name>/ (default OUT=output/sweeps); the small files (sweep.csv,
 # sweep.md, the charts) are copied to bench/results/sweep-<name>/.
 # Environment: SWEEPS (default "poiseuille stability cavity"), OUT, SPH (the program, default
@@ -61,8 +64,18 @@ for s in $SWEEPS; do
           --set output.vtu=false --set scheme.shifting=$shifting
       done
       ;;
+    cavity-shifting)
+      for shifting in none fickian; do
+        sweep cavity-re100-shifting-$shifting cases/cavity-re100.toml --resolutions 20,40,80 \
+          --set output.vtu=false --set scheme.shifting=$shifting
+        sweep stability-cavity-re100-shifting-$shifting cases/cavity-re100.toml --resolutions 20 \
+          --dt-factors 0.5,1,2,4,8 --set time.end=5 --set output.vtu=false \
+          --set scheme.shifting=$shifting
+      done
+      ;;
     *)
-      echo "unknown sweep '$s' (poiseuille, cavity, cavity-marchi, stability, taylor-green)" >&2
+      echo "unknown sweep '$s' (poiseuille, cavity, cavity-marchi, cavity-shifting, stability," \
+        "taylor-green)" >&2
       exit 2
       ;;
   esac

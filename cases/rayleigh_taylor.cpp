@@ -11,12 +11,16 @@
 // included), exceeds one half. On a sharp interface, flat or curved on scales above h, it is below
 // one half for every particle; only the tips of fingers thinner than the kernel count. Fluids that
 // interpenetrate particle by particle (the paper's run) drive the fraction towards one half. Linear
-// theory for the growth of the amplitude, equal kinematic viscosities, no surface tension
-// (Chandrasekhar 1961, in the approximation of Duff, Harlow & Hirt 1962):
-//   sigma = sqrt(A k g + nu^2 k^4) - nu k^2,  A = (rho2 - rho1) / (rho2 + rho1),
-// with k the wavenumber of the initial perturbation, found as the lowest cosine mode on the
-// domain's width (its amplitude from the initial columns).
+// theory for the growth of the amplitude, equal kinematic viscosities, no surface tension: the
+// exact solution of the linear initial-value problem from rest (Prosperetti 1981; see
+// ViscousInterfaceWave in analytic.hpp), with k the wavenumber of the initial perturbation, found
+// as the lowest cosine mode on the domain's width (its amplitude from the initial columns). It
+// grows as the inviscid cosh at first and slows to the normal mode's rate as vorticity diffuses
+// from the interface; the approximation sigma = sqrt(A k g + nu^2 k^4) - nu k^2 (Duff, Harlow &
+// Hirt 1962) misses that boundary layer and overstates the normal mode by 11 % at Re = 200. The
+// measured rate and the theory's are found by the same fit to the same output times.
 #include "analysis_scenes.hpp"
+#include "analytic.hpp"
 #include "io/output.hpp"
 #include "sim/cell_list.hpp"
 #include "sim/kernel.hpp"
@@ -26,6 +30,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
+#include <utility>
 
 namespace sph::cases {
 namespace {
@@ -63,8 +69,7 @@ class RayleighTaylor final : public Analysis<2> {
         k_ = m * std::numbers::pi / width_;
       }
     }
-    const double nk2 = nu_ * k_ * k_;
-    sigma_ = std::sqrt(atwood_ * k_ * g_ + nk2 * nk2) - nk2;
+    theory_.emplace(k_, nu_, r1, r2, g_);
   }
 
   void on_output(const Solver<2>& s) override {
@@ -122,7 +127,7 @@ class RayleighTaylor final : public Analysis<2> {
       spike.y.push_back(r.spike);
       mix.x.push_back(r.t);
       mix.y.push_back(r.mixing);
-      const double lin = r0.amplitude * std::cosh(sigma_ * (r.t - r0.t));
+      const double lin = r0.amplitude * theory_->amplitude_ratio(r.t - r0.t);
       if (lin < 0.5 * sc_.params.domain.extent()[1]) {
         theory.x.push_back(r.t);
         theory.y.push_back(std::max(lin, 1e-6));
@@ -150,31 +155,44 @@ class RayleighTaylor final : public Analysis<2> {
                                        "time", "fraction of particles", {mix}));
   }
 
+  // The growth rate fitted to an amplitude history a_i at times t_i (from the first output), and
+  // the number of outputs the fit used (NaN with fewer than 3).
+  std::pair<double, double> fitted_rate(const std::vector<double>& t,
+                                        const std::vector<double>& a) const {
+    std::vector<double> rates;
+    for (std::size_t i = 1; i < a.size(); ++i) {
+      if (a[i] <= 1.1 * a[0] || k_ * a[i] >= 0.6 || t[i] <= 0) continue;
+      rates.push_back(std::acosh(a[i] / a[0]) / t[i]);
+    }
+    if (rates.size() < 3) return {NAN, static_cast<double>(rates.size())};
+    std::sort(rates.begin(), rates.end());
+    return {rates[rates.size() / 2], static_cast<double>(rates.size())};
+  }
+
   // The measured growth rate against linear theory, the final interface, the mixing and the
   // drifts of each fluid's mass and volume: figures and summary lines.
   void growth_result(AnalysisResult& res) const {
     const Row& r0 = rows_.front();
-    // Growth rate: from rest, linear theory gives a(t) = a0 cosh(sigma t); each output in the
-    // linear regime (a past 1.1 a0, so that the start-up is resolved, and k a < 0.6) gives
-    // sigma_i = acosh(a_i / a0) / t_i; the median of them is the measured rate.
-    std::vector<double> rates;
+    // Growth rate: each output in the linear regime (a past 1.1 a0, so that the start-up is
+    // resolved, and k a < 0.6) gives sigma_i = acosh(a_i / a0) / t_i (exact for the inviscid
+    // cosh); the median of them is the rate. The theory's rate: the same fit to its own amplitudes
+    // at the same output times.
+    std::vector<double> times, measured, theory;
     for (const auto& r : rows_) {
-      if (r.amplitude <= 1.1 * r0.amplitude || k_ * r.amplitude >= 0.6 || r.t <= r0.t) continue;
-      rates.push_back(std::acosh(r.amplitude / r0.amplitude) / (r.t - r0.t));
+      times.push_back(r.t - r0.t);
+      measured.push_back(r.amplitude);
+      theory.push_back(r0.amplitude * theory_->amplitude_ratio(r.t - r0.t));
     }
-    const double n = static_cast<double>(rates.size());
-    double rate = NAN;
-    if (rates.size() >= 3) {
-      std::sort(rates.begin(), rates.end());
-      rate = rates[rates.size() / 2];
-    }
+    const auto [rate, n] = fitted_rate(times, measured);
+    const double theory_rate = fitted_rate(times, theory).first;
     double mix_max = 0;
     for (const auto& r : rows_) mix_max = std::max(mix_max, r.mixing);
     const Row& rl = rows_.back();
     auto drift = [](double a, double b) { return b != 0 ? std::abs(a - b) / b : 0.0; };
     res.figures["atwood"] = atwood_;
     res.figures["wavenumber"] = k_;
-    res.figures["growth_rate_theory"] = sigma_;
+    res.figures["growth_rate_theory"] = theory_rate;
+    res.figures["growth_rate_normal_mode"] = theory_->normal_mode_rate();
     if (std::isfinite(rate)) res.figures["growth_rate_measured"] = rate;
     res.figures["growth_fit_points"] = n;
     res.figures["amplitude_initial"] = r0.amplitude;
@@ -188,12 +206,13 @@ class RayleighTaylor final : public Analysis<2> {
     res.figures["volume_drift_light"] = drift(rl.volume[0], r0.volume[0]);
     res.figures["volume_drift_heavy"] = drift(rl.volume[1], r0.volume[1]);
     res.summary.push_back(fmt::format(
-        "rayleigh-taylor: Atwood {:.3g}, k = {:.4g}; growth rate {} (linear theory {:.4g}); "
+        "rayleigh-taylor: Atwood {:.3g}, k = {:.4g}; growth rate {} (linear theory {:.4g}, its "
+        "normal mode {:.4g}); "
         "amplitude {:.4g} -> {:.4g}, bubble y = {:.4g}, spike y = {:.4g}",
         atwood_, k_,
         std::isfinite(rate) ? fmt::format("{:.4g}", rate)
                             : "not measured (too few points in the linear regime)",
-        sigma_, r0.amplitude, rl.amplitude, rl.bubble, rl.spike));
+        theory_rate, theory_->normal_mode_rate(), r0.amplitude, rl.amplitude, rl.bubble, rl.spike));
     res.summary.push_back(fmt::format(
         "  mixing fraction {:.4f} at the end (max {:.4f}); mass drift light {:.1e}, heavy {:.1e}; "
         "volume drift light {:.2e}, heavy {:.2e}; written rt_history.csv",
@@ -265,7 +284,8 @@ class RayleighTaylor final : public Analysis<2> {
   Scene<2> sc_;
   CubicSpline<2> w_{sc_.params.h};  // the solver's kernel
   int heavy_ = 1, columns_ = 4;
-  double atwood_ = 0, g_ = 0, nu_ = 0, width_ = 1, k_ = 0, sigma_ = 0;
+  double atwood_ = 0, g_ = 0, nu_ = 0, width_ = 1, k_ = 0;
+  std::optional<ViscousInterfaceWave> theory_;
   std::vector<Row> rows_;
 };
 

@@ -4,6 +4,7 @@
 #include "walls.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace sph {
@@ -45,21 +46,29 @@ void concentration_gradients(const Particles<D>& ps, const Neighbourhood<D>& nb,
 }
 
 // Removes what the boundaries forbid from a shift: the wall-normal component within the support
-// of a wall, the component across the interface of two fluids.
+// of a wall, the component across the interface of two fluids. The shift is projected onto the
+// intersection of the allowed planes (the constraint normals made orthonormal first): removing one
+// component after the other would bring back part of the first, e.g. an interface normal
+// inclined to a wall would carry a particle on the wall through it.
 template <int D>
 void constrain_shift(const Vec<D>& x, const Vec<D>& grad_colour, const SolverParams<D>& params,
                      double support, Vec<D>& dr) {
+  std::array<Vec<D>, D + 1> normals;
+  int count = 0;
+  auto add = [&](Vec<D> nrm) {
+    for (int i = 0; i < count; ++i) nrm -= nrm.dot(normals[i]) * normals[i];
+    const double len = nrm.norm();
+    if (len > 1e-12) normals[count++] = nrm / len;
+  };
   for (int k = 0; k < D; ++k)
     for (int s = 0; s < 2; ++s) {
       if (!is_wall(params.sides[k][s].kind)) continue;
       const double dist = s ? params.domain.hi[k] - x[k] : x[k] - params.domain.lo[k];
-      if (dist < support) dr[k] = 0.0;
+      if (dist < support && count < D) add(Vec<D>::Unit(k));
     }
   const double gn = grad_colour.norm();
-  if (gn > 0) {
-    const Vec<D> nrm = grad_colour / gn;
-    dr -= dr.dot(nrm) * nrm;
-  }
+  if (gn > 0 && count < D) add(grad_colour / gn);
+  for (int i = 0; i < count; ++i) dr -= dr.dot(normals[i]) * normals[i];
 }
 
 }  // namespace

@@ -189,6 +189,30 @@ TEST(ParticleShifting, OnlyAlongATwoFluidInterface) {
   EXPECT_GT(at_interface, kN);
 }
 
+// Where an interface inclined to a wall meets it, the shift neither crosses the interface nor
+// moves towards the wall: removing the two components one after the other would bring the wall's
+// back (a particle on the floor under an impinging finger was carried through it).
+TEST(ParticleShifting, AtAWallAndAnInterfaceNeitherIsCrossed) {
+  auto p = params();
+  p.phases = {PhaseParams{1.0, 0.01}, PhaseParams{2.0, 0.01}};
+  const CubicSpline<2> w(p.h);
+  StepTimings t;
+  auto ps = particles(false);
+  // The interface y = 2 (x - 0.4), meeting the floor at x = 0.4.
+  auto side = [](const Vec<2>& r) { return (r[1] - 2 * (r[0] - 0.4)) / std::sqrt(5.0); };
+  for (std::size_t a = 0; a < ps.size(); ++a) ps.phase[a] = side(ps.r[a]) > 0 ? 1 : 0;
+  const Shifted s = shifts(p, ps, {}, w, t);
+  int checked = 0;
+  for (std::size_t a = 0; a < ps.size(); ++a) {
+    if (std::abs(side(ps.r[a])) > w.support()) continue;  // away from the interface
+    if (ps.r[a][1] < w.support()) {                       // near the floor
+      EXPECT_EQ(s.res.shift[a][1], 0.0) << a;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 2);
+}
+
 // Frozen (inlet and outlet zone) particles neither shift nor have their velocity corrected.
 TEST(ParticleShifting, FrozenParticlesStay) {
   const auto p = params();

@@ -18,11 +18,15 @@ TEST(RayleighTaylor, PerturbationGrowsAtTheLinearRateAndTheInterfaceStaysSharp) 
   ASSERT_EQ(run_case("rayleigh-taylor.toml", out, kRt), 0);
   const auto s = read_summary(out);
   // Growth: at least 4x the initial amplitude by t = 2.5; the rate fitted in the linear regime
-  // within 20 % of sigma = (A k g + nu^2 k^4)^1/2 - nu k^2.
+  // within 7 % of the same fit to the exact linear solution from rest (Prosperetti 1981: 1.291;
+  // measured 1.239 at 40 x 40, 1.271 at 80 x 80, 1.266 at 160 x 160, the rest of the gap being
+  // the finite amplitude). The viscous normal mode (1.141) and the inviscid rate (1.447) are both
+  // more than 10 % away.
   EXPECT_GT(s.at("amplitude_final"), 4.0 * s.at("amplitude_initial"));
   ASSERT_TRUE(s.count("growth_rate_measured"));
+  EXPECT_NEAR(s.at("growth_rate_theory"), 1.291, 0.001);
   EXPECT_NEAR(s.at("growth_rate_measured"), s.at("growth_rate_theory"),
-              0.2 * s.at("growth_rate_theory"));
+              0.07 * s.at("growth_rate_theory"));
   // Sharp: at most 6 % of the particles have mostly the other fluid around them.
   EXPECT_LT(s.at("mixing_max"), 0.06);
   // Each fluid keeps its mass exactly (particles carry it) and its volume within 1 %.
