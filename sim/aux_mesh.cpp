@@ -283,6 +283,10 @@ struct PoissonSolver<D>::Impl {
   int n_numeric = 0;
   int iterations = 0;
   double residual = 0.0;
+  // defer_residual: what the residual of the last solve needs until it is computed.
+  std::vector<double> residual_phi, residual_fcoef, residual_dcoef;
+  double residual_qnorm2 = 0.0, residual_beta = 1.0;
+  bool residual_pending = false, residual_unit = true, residual_own_coef = false;
 
   Impl(const AuxMesh<D>& mesh_in, Factorisation fact, Ordering ord)
       : mesh(mesh_in), factorisation(fact), ordering(ord) {
@@ -472,14 +476,26 @@ struct PoissonSolver<D>::Impl {
   // in face order, then its Dirichlet faces (the cells are independent: parallel).
   void multiply(const std::vector<double>& w, const std::vector<double>& wd,
                 std::span<const double> x, std::vector<double>& y) const {
+    const auto nb = static_cast<std::int64_t>((n + kBlock - 1) / kBlock);
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+    for (std::int64_t b = 0; b < nb; ++b) multiply_block(w, wd, x, y, b);
+  }
+  // multiply() on the cells of block b (kBlock cells).
+  static constexpr std::size_t kBlock = 256;
+  void multiply_block(const std::vector<double>& w, const std::vector<double>& wd,
+                      std::span<const double> x, std::vector<double>& y, std::int64_t b) const {
+    const std::size_t c0 = static_cast<std::size_t>(b) * kBlock;
+    multiply_range(w, wd, x, y, c0, std::min(n, c0 + kBlock));
+  }
+  // y = M x on the cells c0 .. c1 - 1.
+  void multiply_range(const std::vector<double>& w, const std::vector<double>& wd,
+                      std::span<const double> x, std::vector<double>& y, std::size_t c0,
+                      std::size_t c1) const {
     if (geometric) {
-      multiply_geometric(w, wd, x, y);
+      multiply_geometric(w, wd, x, y, c0, c1);
       return;
     }
-    const auto nn = static_cast<std::int64_t>(n);
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-    for (std::int64_t cc = 0; cc < nn; ++cc) {
-      const auto c = static_cast<std::size_t>(cc);
+    for (std::size_t c = c0; c < c1; ++c) {
       double yc = 0.0;
       for (std::int32_t k = cell_face_start[c]; k < cell_face_start[c + 1]; ++k) {
         const auto f = static_cast<std::size_t>(cell_face[static_cast<std::size_t>(k)]);
@@ -580,13 +596,6 @@ struct PoissonSolver<D>::Impl {
     check("cholmod_solve2");
   }
 
-  // y = M x on full-length vectors whose pinned entry is zero; y's pinned entry is set to zero.
-  void apply(const std::vector<double>& w, const std::vector<double>& wd,
-             const std::vector<double>& x, std::vector<double>& y) {
-    multiply(w, wd, x, y);
-    if (singular) y[m] = 0.0;
-  }
-
   // z = (beta_mean M1)^{-1} r (pinned entry zero).
   void precondition(const std::vector<double>& rr, std::vector<double>& zz) {
     auto* bx = static_cast<double*>(B->x);
@@ -598,24 +607,75 @@ struct PoissonSolver<D>::Impl {
     if (singular) zz[m] = 0.0;
   }
 
-  // u . v in fixed chunks added in order: the same bits for any number of threads.
+  // The dot products run in fixed chunks added in order: the same bits for any number of threads
+  // (and the one copy of the chunk's loop, not inlined, gives the same bits wherever it is used).
+  static constexpr std::size_t kChunk = 4096;
+  [[gnu::noinline]] static double chunk_dot(const double* u, const double* v, std::size_t i0,
+                                            std::size_t i1) {
+    double s = 0.0;
+#pragma omp simd reduction(+ : s)
+    for (std::size_t i = i0; i < i1; ++i) s += u[i] * v[i];
+    return s;
+  }
+  double sum_partials(std::size_t nchunk) const {
+    double s = 0.0;
+    for (std::size_t k = 0; k < nchunk; ++k) s += partial[k];
+    return s;
+  }
+
+  // u . v.
   double dot(const std::vector<double>& u, const std::vector<double>& v) {
-    constexpr std::size_t chunk = 4096;
-    const std::size_t nchunk = (u.size() + chunk - 1) / chunk;
+    const std::size_t nchunk = (u.size() + kChunk - 1) / kChunk;
     partial.resize(nchunk);
     const auto nc = static_cast<std::int64_t>(nchunk);
-#pragma omp parallel for schedule(static) if (u.size() >= kParallelThreshold)
+#pragma omp parallel for schedule(static) if (u.size() >= kStreamingThreshold)
     for (std::int64_t k = 0; k < nc; ++k) {
-      const std::size_t i0 = static_cast<std::size_t>(k) * chunk;
-      const std::size_t i1 = std::min(u.size(), i0 + chunk);
-      double s = 0.0;
-#pragma omp simd reduction(+ : s)
-      for (std::size_t i = i0; i < i1; ++i) s += u[i] * v[i];
-      partial[static_cast<std::size_t>(k)] = s;
+      const std::size_t i0 = static_cast<std::size_t>(k) * kChunk;
+      partial[static_cast<std::size_t>(k)] =
+          chunk_dot(u.data(), v.data(), i0, std::min(u.size(), i0 + kChunk));
     }
-    double s = 0.0;
-    for (double x : partial) s += x;
-    return s;
+    return sum_partials(nchunk);
+  }
+
+  // Ap = M p on full-length vectors whose pinned entry is zero (Ap's pinned entry set to zero) and
+  // p . Ap, in one parallel region.
+  double apply_dot(const std::vector<double>& w, const std::vector<double>& wd) {
+    const std::size_t nchunk = (n + kChunk - 1) / kChunk;
+    partial.resize(nchunk);
+    const auto nc = static_cast<std::int64_t>(nchunk);
+    const auto nb = static_cast<std::int64_t>((n + kBlock - 1) / kBlock);
+#pragma omp parallel if (n >= kStreamingThreshold)
+    {
+#pragma omp for schedule(static)
+      for (std::int64_t b = 0; b < nb; ++b) {
+        multiply_block(w, wd, p, Ap, b);
+        if (singular && static_cast<std::int64_t>(m / kBlock) == b) Ap[m] = 0.0;
+      }
+#pragma omp for schedule(static)
+      for (std::int64_t k = 0; k < nc; ++k) {
+        const std::size_t i0 = static_cast<std::size_t>(k) * kChunk;
+        partial[static_cast<std::size_t>(k)] =
+            chunk_dot(p.data(), Ap.data(), i0, std::min(n, i0 + kChunk));
+      }
+    }
+    return sum_partials(nchunk);
+  }
+
+  // xs += alpha p, r -= alpha Ap, and r . r.
+  double update_dot(double alpha) {
+    const std::size_t nchunk = (n + kChunk - 1) / kChunk;
+    partial.resize(nchunk);
+    const auto nc = static_cast<std::int64_t>(nchunk);
+#pragma omp parallel for schedule(static) if (n >= kStreamingThreshold)
+    for (std::int64_t k = 0; k < nc; ++k) {
+      const std::size_t i0 = static_cast<std::size_t>(k) * kChunk, i1 = std::min(n, i0 + kChunk);
+      for (std::size_t i = i0; i < i1; ++i) {
+        xs[i] += alpha * p[i];
+        r[i] -= alpha * Ap[i];
+      }
+      partial[static_cast<std::size_t>(k)] = chunk_dot(r.data(), r.data(), i0, i1);
+    }
+    return sum_partials(nchunk);
   }
 
   // Preconditioned conjugate gradients for M x = rhs (pinned system), x starting from zero.
@@ -630,22 +690,16 @@ struct PoissonSolver<D>::Impl {
     p = z;
     double rz = dot(r, z);
     for (int it = 1; it <= cg_max; ++it) {
-      apply(fcoef, dcoef, p, Ap);
-      const double alpha = rz / dot(p, Ap);
-      const auto nn = static_cast<std::int64_t>(n);
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-      for (std::int64_t ii = 0; ii < nn; ++ii) {
-        const auto i = static_cast<std::size_t>(ii);
-        xs[i] += alpha * p[i];
-        r[i] -= alpha * Ap[i];
-      }
+      const double alpha = rz / apply_dot(fcoef, dcoef);
+      const double rr = update_dot(alpha);
       iterations = it;
-      if (std::sqrt(dot(r, r)) <= cg_tol * bnorm) break;
+      if (std::sqrt(rr) <= cg_tol * bnorm) break;
       precondition(r, z);
       const double rz_new = dot(r, z);
       const double beta = rz_new / rz;
       rz = rz_new;
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+      const auto nn = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static) if (n >= kStreamingThreshold)
       for (std::int64_t ii = 0; ii < nn; ++ii) {
         const auto i = static_cast<std::size_t>(ii);
         p[i] = z[i] + beta * p[i];
@@ -777,11 +831,9 @@ struct PoissonSolver<D>::Impl {
   }
 
   void multiply_geometric(const std::vector<double>& w, const std::vector<double>& wd,
-                          std::span<const double> x, std::vector<double>& y) const {
-    const auto nn = static_cast<std::int64_t>(n);
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-    for (std::int64_t cc = 0; cc < nn; ++cc) {
-      const auto c = static_cast<std::size_t>(cc);
+                          std::span<const double> x, std::vector<double>& y, std::size_t c0,
+                          std::size_t c1) const {
+    for (std::size_t c = c0; c < c1; ++c) {
       double yc = g_ident[c] * x[c];
       for (std::int32_t k = cell_face_start[c]; k < cell_face_start[c + 1]; ++k) {
         const auto f = static_cast<std::size_t>(cell_face[static_cast<std::size_t>(k)]);
@@ -833,6 +885,7 @@ struct PoissonSolver<D>::Impl {
   }
 
   void solve(std::span<const double> q, std::span<double> phi) {
+    residual_pending = false;  // the residual of the solve before is no longer asked for
     if (q.size() != n || phi.size() != n)
       throw std::invalid_argument("PoissonSolver::solve: field size differs from the mesh");
     if (mode == Mode::None) {
@@ -878,7 +931,7 @@ struct PoissonSolver<D>::Impl {
       if (singular) phi[m] = 0.0;
     }
     if (geometric) {  // the residual of the pinned system solved, then the gauge
-      residual = relative_residual(phi, qnorm2);
+      defer_residual(phi, qnorm2);
       geometric_gauge(phi);
       return;
     }
@@ -888,13 +941,42 @@ struct PoissonSolver<D>::Impl {
       pm /= static_cast<double>(n);
       for (std::size_t i = 0; i < n; ++i) phi[i] -= pm;
     }
-    residual = relative_residual(phi, qnorm2);  // of the full (unpinned) system
+    defer_residual(phi, qnorm2);  // of the full (unpinned) system
   }
 
-  double relative_residual(std::span<const double> phi, double qnorm2) {
-    const bool unit = mode == Mode::Constant;
-    const double s = unit ? beta_const : 1.0;
-    multiply(unit ? funit : fcoef, unit ? dunit : dcoef, phi, Ap);
+  // The residual of the last solve is computed when asked for (last_residual; a matrix product
+  // per solve otherwise): the solution, the mode and the coefficients it needs are kept (the
+  // coefficients only when set_coefficient changes them before it was asked for), and a new
+  // geometry settles it first.
+  void defer_residual(std::span<const double> phi, double qnorm2) {
+    residual_phi.assign(phi.begin(), phi.end());
+    residual_qnorm2 = qnorm2;
+    residual_unit = mode == Mode::Constant;
+    residual_beta = beta_const;
+    residual_own_coef = false;
+    residual_pending = true;
+  }
+  // Before fcoef and dcoef change.
+  void keep_residual_coefficients() {
+    if (!residual_pending || residual_unit || residual_own_coef) return;
+    residual_fcoef = fcoef;
+    residual_dcoef = dcoef;
+    residual_own_coef = true;
+  }
+  void settle_residual() {
+    if (!residual_pending) return;
+    residual = relative_residual();
+    residual_pending = false;
+  }
+
+  double relative_residual() {
+    const std::span<const double> phi = residual_phi;
+    const bool unit = residual_unit;
+    const double s = unit ? residual_beta : 1.0;
+    const auto& w = unit ? funit : residual_own_coef ? residual_fcoef : fcoef;
+    const auto& wd = unit ? dunit : residual_own_coef ? residual_dcoef : dcoef;
+    multiply(w, wd, phi, Ap);
+    const double qnorm2 = residual_qnorm2;
     double rn2 = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const double d = s * Ap[i] - rhs[i];
@@ -931,6 +1013,7 @@ void PoissonSolver<D>::set_constant_coefficient(double beta) {
 template <int D>
 void PoissonSolver<D>::set_coefficient(std::span<const double> beta, VariableStrategy strategy) {
   Impl& s = *impl_;
+  s.keep_residual_coefficients();
   if (beta.size() != s.n)
     throw std::invalid_argument("PoissonSolver::set_coefficient: size differs from the mesh");
   double sum = 0.0;
@@ -956,6 +1039,7 @@ void PoissonSolver<D>::set_coefficient(std::span<const double> beta, VariableStr
 
 template <int D>
 void PoissonSolver<D>::set_geometry(const MeshGeometry<D>& geometry) {
+  impl_->settle_residual();
   impl_->set_geometry(geometry);
 }
 
@@ -981,6 +1065,7 @@ int PoissonSolver<D>::last_iterations() const {
 
 template <int D>
 double PoissonSolver<D>::last_residual() const {
+  impl_->settle_residual();
   return impl_->residual;
 }
 

@@ -77,8 +77,11 @@ class CellList {
   template <class F>
   void for_each_pair(const std::vector<Vec<D>>& x, std::size_t n_real, double cutoff, F&& f) const {
     const int rows = dims_[D - 1];
+    // One parallel region for both phases: the barrier between them is the only wait (a region
+    // per phase would wake the sleeping threads twice).
+#pragma omp parallel if (n_real >= kParallelThreshold)
     for (int phase = 0; phase < 2; ++phase) {
-#pragma omp parallel for schedule(dynamic, 1) if (n_real >= kParallelThreshold)
+#pragma omp for schedule(dynamic, 1)
       for (int row = phase; row < rows; row += 2) scan_row(x, n_real, cutoff, row, f);
     }
   }
@@ -91,44 +94,21 @@ class CellList {
     const int rows = dims_[D - 1];
     row_pairs_.resize(static_cast<std::size_t>(rows));
     row_count_.resize(static_cast<std::size_t>(rows));
+    // The positions in cell order, read contiguously below.
+    const std::size_t n = order_.size();
+    sorted_x_.resize(n);
+    for (std::size_t p = 0; p < n; ++p) sorted_x_[p] = x[static_cast<std::size_t>(order_[p])];
 #pragma omp parallel for schedule(dynamic, 1) if (n_real >= kParallelThreshold)
-    for (int row = 0; row < rows; ++row) {
-      auto& list = row_pairs_[static_cast<std::size_t>(row)];
-      // Branch-free: every candidate is written at the end of the list, which only advances past
-      // it when it is a pair (in range, not two ghosts), so the distance test costs no mispredicted
-      // branches (about a third of the candidates pass); r is taken at the end, for the pairs only.
-      std::size_t k = 0;
-      const double cut2 = cutoff * cutoff;
-      row_blocks(
-          row, [&](std::int32_t p0, std::int32_t p1, std::int32_t q0, std::int32_t q1, bool same) {
-            const std::size_t most =
-                static_cast<std::size_t>(p1 - p0) * static_cast<std::size_t>(q1 - q0);
-            if (list.size() < k + most) list.resize(2 * (k + most));  // kept across steps
-            Pair* out = list.data();
-            for (std::int32_t p = p0; p < p1; ++p) {
-              const std::int32_t i = order_[p];
-              const bool ri = static_cast<std::size_t>(i) < n_real;
-              const Vec<D> xi = x[i];
-              for (std::int32_t q = same ? p + 1 : q0; q < q1; ++q) {
-                const std::int32_t j = order_[q];
-                const bool rj = static_cast<std::size_t>(j) < n_real;
-                const double r2 = (xi - x[j]).squaredNorm();
-                out[k] = {ri ? i : j, ri ? j : i, r2};  // a real: as for_each_pair's swap
-                k += static_cast<std::size_t>((r2 < cut2) & (ri | rj));
-              }
-            }
-          });
-      row_count_[static_cast<std::size_t>(row)] = k;
-      for (std::size_t e = 0; e < k; ++e) list[e].r = std::sqrt(list[e].r);
-    }
+    for (int row = 0; row < rows; ++row) list_row(row, n_real, cutoff * cutoff);
     listed_real_ = n_real;
   }
 
   template <class F>
   void for_each_listed_pair(const std::vector<Vec<D>>& x, F&& f) const {
     const int rows = static_cast<int>(row_pairs_.size());
+#pragma omp parallel if (listed_real_ >= kParallelThreshold)
     for (int phase = 0; phase < 2; ++phase) {
-#pragma omp parallel for schedule(dynamic, 1) if (listed_real_ >= kParallelThreshold)
+#pragma omp for schedule(dynamic, 1)
       for (int row = phase; row < rows; row += 2) {
         const auto ur = static_cast<std::size_t>(row);
         const Pair* list = row_pairs_[ur].data();
@@ -184,6 +164,50 @@ class CellList {
     std::int32_t a, b;
     double r;
   };
+
+  // The pairs of one row of cells, in for_each_pair's order, into row_pairs_[row]. The counting
+  // sort is stable, so within a cell the reals (indices < n_real) come before the ghosts: a ghost's
+  // partners are the reals of the other cell of a block (none follow it in its own cell), and the
+  // pairs of two ghosts are never tried. Branch-free otherwise: every candidate is written at the
+  // end of the list, which only advances past it when it is within the cut-off (about a third
+  // are), so the distance test costs no mispredicted branches; r is taken at the end, for the pairs
+  // only.
+  void list_row(int row, std::size_t n_real, double cut2) {
+    auto& list = row_pairs_[static_cast<std::size_t>(row)];
+    std::size_t k = 0;
+    const auto real = [&](std::int32_t p) { return static_cast<std::size_t>(order_[p]) < n_real; };
+    row_blocks(row,
+               [&](std::int32_t p0, std::int32_t p1, std::int32_t q0, std::int32_t q1, bool same) {
+                 const std::size_t most =
+                     static_cast<std::size_t>(p1 - p0) * static_cast<std::size_t>(q1 - q0);
+                 if (list.size() < k + most) list.resize(2 * (k + most));  // kept across steps
+                 Pair* out = list.data();
+                 const Vec<D>* xs = sorted_x_.data();
+                 std::int32_t pr = p0, qr = q0;  // the ends of the two cells' reals
+                 while (pr < p1 && real(pr)) ++pr;
+                 while (qr < q1 && real(qr)) ++qr;
+                 for (std::int32_t p = p0; p < pr; ++p) {
+                   const std::int32_t i = order_[p];
+                   const Vec<D> xi = xs[p];
+                   for (std::int32_t q = same ? p + 1 : q0; q < q1; ++q) {
+                     const double r2 = (xi - xs[q]).squaredNorm();
+                     out[k] = {i, order_[q], r2};
+                     k += static_cast<std::size_t>(r2 < cut2);
+                   }
+                 }
+                 for (std::int32_t p = same ? p1 : pr; p < p1; ++p) {
+                   const std::int32_t i = order_[p];
+                   const Vec<D> xi = xs[p];
+                   for (std::int32_t q = q0; q < qr; ++q) {
+                     const double r2 = (xi - xs[q]).squaredNorm();
+                     out[k] = {order_[q], i, r2};  // a real first, as for_each_pair's swap
+                     k += static_cast<std::size_t>(r2 < cut2);
+                   }
+                 }
+               });
+    row_count_[static_cast<std::size_t>(row)] = k;
+    for (std::size_t e = 0; e < k; ++e) list[e].r = std::sqrt(list[e].r);
+  }
 
   // The pairs of one row of cells (along the last axis) in for_each_pair's order.
   template <class F>
@@ -283,6 +307,7 @@ class CellList {
   std::vector<std::int32_t> start_;
   std::vector<std::int32_t> fill_;
   std::vector<std::int32_t> order_;
+  std::vector<Vec<D>> sorted_x_;  // list_pairs: the positions in cell order
 };
 
 // Reference for tests: every pair within the cut-off by brute force, same contract as

@@ -1,12 +1,15 @@
 #include "ldl_solve.hpp"
 
-#include "types.hpp"  // kParallelThreshold
-
 #include <algorithm>
 #include <numeric>
 #include <stdexcept>
 
 namespace sph {
+
+namespace {
+// Below this many unknowns (128 x 128 cells) a solve runs on one thread (solve_with).
+constexpr std::size_t kParallelSolveUnknowns = 16384;
+}  // namespace
 
 void LdlSolve::assign(std::int32_t n, const std::int32_t* p, const std::int32_t* i, const double* x,
                       const std::int32_t* nz, const std::int32_t* perm) {
@@ -219,7 +222,9 @@ void LdlSolve::solve_with(const I* row, std::span<const double> b, std::span<dou
   double* y = y_.data();
   const double* val = val_.data();
   const auto ntask = static_cast<std::int64_t>(tasks_.size());
-  const bool parallel = n >= kParallelThreshold;
+  // Two waits per solve: on a small mesh they cost more than the second core gains (with
+  // OMP_WAIT_POLICY=PASSIVE each wakes a sleeping thread), so up to 128 x 128 cells it runs serial.
+  const bool parallel = n >= kParallelSolveUnknowns;
   // Forward, L y = P b, and y /= D.
 #pragma omp parallel for schedule(dynamic, 1) if (parallel)
   for (std::int64_t t = 0; t < ntask; ++t) forward_task(static_cast<std::size_t>(t), b.data(), row);

@@ -81,9 +81,10 @@ class MeshBins {
     const std::size_t n = x.size();
     bin_of_.resize(n);
     std::fill(start_.begin(), start_.end(), 0);
-    // The per-point passes run in parallel (each writes its own elements: the same result for any
-    // number of threads); the counts and the placement stay serial, which keeps the sort stable.
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+    // The per-point passes run in parallel on large meshes (each writes its own elements: the same
+    // result for any number of threads); the counts and the placement stay serial, which keeps the
+    // sort stable.
+#pragma omp parallel for schedule(static) if (n >= kStreamingThreshold)
     for (std::size_t i = 0; i < n; ++i) {
       std::int64_t b = 0;
       for (int k = 0; k < D; ++k) {
@@ -104,7 +105,7 @@ class MeshBins {
       coord_[k].resize(n + kPad);
       std::fill(coord_[k].begin() + static_cast<std::ptrdiff_t>(n), coord_[k].end(), 0.0);
     }
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+#pragma omp parallel for schedule(static) if (n >= kStreamingThreshold)
     for (std::size_t p = 0; p < n; ++p)
       for (int k = 0; k < D; ++k) coord_[k][p] = x[static_cast<std::size_t>(order_[p])][k];
   }
@@ -124,7 +125,7 @@ class MeshBins {
   void sorted(const std::vector<T>& in, std::vector<T>& out) const {
     const std::size_t n = order_.size();
     out.resize(n + kPad);
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+#pragma omp parallel for schedule(static) if (n >= kStreamingThreshold)
     for (std::size_t p = 0; p < n; ++p) out[p] = in[static_cast<std::size_t>(order_[p])];
     std::fill(out.begin() + static_cast<std::ptrdiff_t>(n), out.end(), T{});
   }

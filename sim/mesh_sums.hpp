@@ -94,7 +94,7 @@ class MeshSums {
       f.resize(nt + MeshBins<D>::kPad);
       std::fill(f.begin() + static_cast<std::ptrdiff_t>(nt), f.end(), 0.0);
     }
-#pragma omp parallel for schedule(static) if (nt >= kParallelThreshold)
+#pragma omp parallel for schedule(static) if (nt >= kStreamingThreshold)
     for (std::size_t p = 0; p < nt; ++p) {
       const auto b = static_cast<std::size_t>(order[p]);
       sorted_[0][p] = with_sum ? (*weight)[b] : 0.0;

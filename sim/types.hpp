@@ -17,6 +17,10 @@ using Vec = Eigen::Matrix<double, D, 1>;
 // Below this many particles (or cells, or unknowns) a loop runs on one thread: the work would not
 // pay for waking the others (on a busy machine it costs far more than it gains).
 inline constexpr std::size_t kParallelThreshold = 4096;
+// The same for loops of a few operations per element (copies, vector updates, dot products): they
+// run on one thread up to this size, where waking a sleeping thread (OMP_WAIT_POLICY=PASSIVE,
+// app/wait_policy.cpp) costs more than the loop.
+inline constexpr std::size_t kStreamingThreshold = 65536;
 
 // An axis-aligned box [lo, hi] in D dimensions.
 template <int D>
