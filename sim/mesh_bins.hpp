@@ -111,9 +111,9 @@ class MeshBins {
   }
 
   // The per-point arrays in sorted order (coord, sorted) hold kPad zeros past the last point, so
-  // that a loop taking the points two at a time may read one beyond the end of a range (and mask
-  // it off) without a branch.
-  static constexpr std::size_t kPad = 1;
+  // that a loop taking the points two or four at a time may read up to three beyond the end of a
+  // range (and mask them off) without a branch.
+  static constexpr std::size_t kPad = 3;
 
   // Sorted position p -> index of the point in the array given to build().
   const std::vector<std::int32_t>& order() const { return order_; }
@@ -139,15 +139,26 @@ class MeshBins {
   // The same for the cell of mesh indices ijk.
   template <class F>
   void for_each_range(const std::array<int, D>& ijk, F&& f) const {
-    std::int64_t b = 0;
-    for (int k = 0; k < D; ++k) b += (ijk[k] + margin_[k]) * stride_[k];
-    for (const auto& row : rows_) {
-      const std::int64_t first = b + row.offset - row.half_width;
-      const std::int64_t last = b + row.offset + row.half_width;
-      const std::int32_t p0 = start_[static_cast<std::size_t>(first)];
-      const std::int32_t p1 = start_[static_cast<std::size_t>(last) + 1];
+    const std::int64_t b = bin_of_cell(ijk);
+    for (std::size_t row = 0; row < rows_.size(); ++row) {
+      const auto [p0, p1] = range(b, row);
       if (p0 < p1) f(p0, p1);
     }
+  }
+  // for_each_range's loop without the callback (for a loop compiled for another instruction set,
+  // which a lambda would not be): the bin of the cell ijk, the number of rows, and row `row`'s
+  // range [p0, p1) around bin b.
+  std::int64_t bin_of_cell(const std::array<int, D>& ijk) const {
+    std::int64_t b = 0;
+    for (int k = 0; k < D; ++k) b += (ijk[k] + margin_[k]) * stride_[k];
+    return b;
+  }
+  std::size_t rows() const { return rows_.size(); }
+  std::array<std::int32_t, 2> range(std::int64_t b, std::size_t row) const {
+    const Row& r = rows_[row];
+    const std::int64_t first = b + r.offset - r.half_width;
+    const std::int64_t last = b + r.offset + r.half_width;
+    return {start_[static_cast<std::size_t>(first)], start_[static_cast<std::size_t>(last) + 1]};
   }
 
  private:

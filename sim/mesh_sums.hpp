@@ -27,6 +27,10 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__SSE2__) && defined(__x86_64__) && defined(__GNUC__)
+#define SPH_MESH_SUMS_AVX2 1
+#include <immintrin.h>
+#endif
 
 namespace sph {
 
@@ -53,8 +57,17 @@ class MeshSums {
   void bin(const std::vector<Vec<D>>& x) { bins_.build(x); }
   std::size_t points() const { return bins_.order().size(); }
 
-  // For the tests: run the portable loop even where the SSE2 one is available.
+  // For the tests: run the portable loop even where the SSE2 one is available, or the SSE2 loop
+  // where the AVX2 one is.
   void use_portable_loop(bool on) { portable_ = on; }
+  void use_avx2_loop(bool on) { avx2_ = on && avx2_available(); }
+  static bool avx2_available() {
+#if defined(SPH_MESH_SUMS_AVX2)
+    return __builtin_cpu_supports("avx2");
+#else
+    return false;
+#endif
+  }
 
   // out[c] = sum_b weight_b W(x_c - r_b), over the binned points.
   void sum(const std::vector<double>& weight, std::vector<double>& out) {
@@ -62,6 +75,12 @@ class MeshSums {
     const Fields f = fields();
     out.assign(mesh_.size(), 0.0);
     for_each_cell([&](std::size_t c, const std::array<int, D>& ijk) {
+#if defined(SPH_MESH_SUMS_AVX2)
+      if (!portable_ && avx2_) {
+        out[c] = sum_avx2(ijk, f);
+        return;
+      }
+#endif
 #if defined(__SSE2__)
       if (!portable_) {
         out[c] = sum_sse2(ijk, f);
@@ -105,19 +124,32 @@ class MeshSums {
     out.assign(mesh_.size(), 0.0);
     if (with_sum) sum_out->assign(mesh_.size(), 0.0);
     for_each_cell([&](std::size_t c, const std::array<int, D>& ijk) {
-      Divergence d;
-#if defined(__SSE2__)
-      if (!portable_)
-        d = with_sum ? divergence_sse2<true>(ijk, f) : divergence_sse2<false>(ijk, f);
-      else
-#endif
-        d = divergence_portable(ijk, f);
+      const Divergence d = with_sum ? divergence_at<true>(ijk, f) : divergence_at<false>(ijk, f);
       out[c] = d.div;
       if (with_sum) (*sum_out)[c] = d.sum;
     });
   }
 
  private:
+  struct Divergence {
+    double div = 0, sum = 0;
+  };
+  struct Fields;
+  // The divergence at the centre of cell ijk with the fastest loop available (WithSum: and the
+  // sum of the weight).
+  template <bool WithSum>
+  Divergence divergence_at(const std::array<int, D>& ijk, const Fields& f) const {
+    if (portable_) return divergence_portable(ijk, f);
+#if defined(SPH_MESH_SUMS_AVX2)
+    if (avx2_) return divergence_avx2<WithSum>(ijk, f);
+#endif
+#if defined(__SSE2__)
+    return divergence_sse2<WithSum>(ijk, f);
+#else
+    return divergence_portable(ijk, f);
+#endif
+  }
+
   // Calls f(c, ijk) for every cell c of the mesh (ijk its indices), in parallel over blocks of
   // consecutive cells, each centre's sum on one thread. Within a block the indices are stepped
   // along: AuxMesh::ijk's integer divisions for every cell cost as much as a tenth of sum().
@@ -153,9 +185,6 @@ class MeshSums {
     f.vol = sorted_[1].data();
     return f;
   }
-  struct Divergence {
-    double div = 0, sum = 0;
-  };
 
   // The centre of cell ijk as three coordinates (zero beyond D).
   std::array<double, 3> centre3(const std::array<int, D>& ijk) const {
@@ -307,6 +336,11 @@ class MeshSums {
       }
       g = _mm_add_pd(g, _mm_mul_pd(fr, ru));
     });
+    return finish_divergence(den, g, ws, n, a);
+  }
+  // The divergence and the sum from the lanes of the SSE2 (and AVX2) loops' sums.
+  Divergence finish_divergence(__m128d den, __m128d g, __m128d ws, const __m128d (&n)[3],
+                               const __m128d (&a)[3]) const {
     Divergence d;
     const double s = lanes_sum(den);
     if (s > 0) {
@@ -321,11 +355,104 @@ class MeshSums {
   }
 #endif
 
+#if defined(SPH_MESH_SUMS_AVX2)
+  // The SSE2 loops four candidates at a time where the processor has AVX2 (chosen at run time):
+  // the kernel and the products in four lanes, each sum still accumulated in the SSE2 loops' two
+  // lanes, the candidates p, p + 1 first, then p + 2, p + 3, so the operations and their order are
+  // those of the SSE2 loops and the sums have the same bits. Lanes beyond a range carry zeros
+  // (masked weights; adding a zero to a sum that started at +0 changes nothing), and the arrays'
+  // MeshBins::kPad keeps their reads inside them. No FMA: the products are rounded as in SSE2.
+  [[gnu::target("avx2")]] static void kernel4(__m256d q2, __m256d& wq, __m256d* gq) {
+    const __m256d q = _mm256_sqrt_pd(q2), zero = _mm256_setzero_pd();
+    const __m256d t = _mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(2.0), q), zero);
+    const __m256d s = _mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(1.0), q), zero);
+    const __m256d t2 = _mm256_mul_pd(t, t), s2 = _mm256_mul_pd(s, s);
+    wq = _mm256_sub_pd(_mm256_mul_pd(_mm256_set1_pd(0.25), _mm256_mul_pd(t2, t)),
+                       _mm256_mul_pd(s2, s));
+    if (gq)
+      *gq = _mm256_div_pd(_mm256_sub_pd(_mm256_mul_pd(_mm256_set1_pd(3.0), s2),
+                                        _mm256_mul_pd(_mm256_set1_pd(0.75), t2)),
+                          _mm256_max_pd(q, _mm256_set1_pd(1e-300)));
+  }
+  // acc += the low pair of v, then the high pair (the SSE2 loop's two steps).
+  [[gnu::target("avx2")]] static void add_pairs(__m128d& acc, __m256d v) {
+    acc = _mm_add_pd(acc, _mm256_castpd256_pd128(v));
+    acc = _mm_add_pd(acc, _mm256_extractf128_pd(v, 1));
+  }
+  // The lanes p .. p + 3 that lie before p1.
+  [[gnu::target("avx2")]] static __m256d mask4(std::int32_t p, std::int32_t p1) {
+    const __m256i lane = _mm256_add_epi64(_mm256_set1_epi64x(p), _mm256_set_epi64x(3, 2, 1, 0));
+    return _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(p1), lane));
+  }
+  [[gnu::target("avx2")]] __m256d q2_of4(const std::array<double, 3>& c, const Fields& f,
+                                         std::int32_t p, __m256d (&r)[3]) const {
+    for (int k = 0; k < D; ++k) {
+      const auto kk = static_cast<std::size_t>(k);
+      r[kk] = _mm256_sub_pd(_mm256_set1_pd(c[kk]), _mm256_loadu_pd(f.x[kk] + p));
+    }
+    __m256d r2 = _mm256_mul_pd(r[0], r[0]);
+    for (int k = 1; k < D; ++k)
+      r2 = _mm256_add_pd(
+          r2, _mm256_mul_pd(r[static_cast<std::size_t>(k)], r[static_cast<std::size_t>(k)]));
+    return _mm256_mul_pd(r2, _mm256_set1_pd(inv_h2_));
+  }
+
+  [[gnu::target("avx2")]] double sum_avx2(const std::array<int, D>& ijk, const Fields& f) const {
+    const auto c = centre3(ijk);
+    __m128d s = _mm_setzero_pd();
+    const std::int64_t b = bins_.bin_of_cell(ijk);
+    for (std::size_t row = 0; row < bins_.rows(); ++row) {
+      const auto [p0, p1] = bins_.range(b, row);
+      for (std::int32_t p = p0; p < p1; p += 4) {
+        __m256d r[3];
+        __m256d wq;
+        kernel4(q2_of4(c, f, p, r), wq, nullptr);
+        add_pairs(s, _mm256_mul_pd(_mm256_and_pd(_mm256_loadu_pd(f.wt + p), mask4(p, p1)), wq));
+      }
+    }
+    return norm_ * lanes_sum(s);
+  }
+
+  template <bool WithSum>
+  [[gnu::target("avx2")]] Divergence divergence_avx2(const std::array<int, D>& ijk,
+                                                     const Fields& f) const {
+    const auto c = centre3(ijk);
+    __m128d den = _mm_setzero_pd(), g = den, ws = den;
+    __m128d n[3] = {den, den, den}, a[3] = {den, den, den};
+    const std::int64_t b = bins_.bin_of_cell(ijk);
+    for (std::size_t row = 0; row < bins_.rows(); ++row) {
+      const auto [p0, p1] = bins_.range(b, row);
+      for (std::int32_t p = p0; p < p1; p += 4) {
+        __m256d r[3];
+        __m256d wq, gq;
+        kernel4(q2_of4(c, f, p, r), wq, &gq);
+        const __m256d mask = mask4(p, p1);
+        const __m256d vol = _mm256_and_pd(_mm256_loadu_pd(f.vol + p), mask);
+        const __m256d vw = _mm256_mul_pd(vol, wq), fr = _mm256_mul_pd(vol, gq);
+        if constexpr (WithSum)
+          add_pairs(ws, _mm256_mul_pd(_mm256_and_pd(_mm256_loadu_pd(f.wt + p), mask), wq));
+        add_pairs(den, vw);
+        __m256d ru;  // (x_c - r_b) . U_b
+        for (int k = 0; k < D; ++k) {
+          const auto kk = static_cast<std::size_t>(k);
+          const __m256d v = _mm256_loadu_pd(f.u[kk] + p);
+          add_pairs(n[kk], _mm256_mul_pd(vw, v));
+          add_pairs(a[kk], _mm256_mul_pd(fr, r[kk]));
+          ru = k == 0 ? _mm256_mul_pd(r[kk], v) : _mm256_add_pd(ru, _mm256_mul_pd(r[kk], v));
+        }
+        add_pairs(g, _mm256_mul_pd(fr, ru));
+      }
+    }
+    return finish_divergence(den, g, ws, n, a);
+  }
+#endif
+
   const AuxMesh<D>& mesh_;
   CubicSpline<D> w_;
   MeshBins<D> bins_;
   double inv_h2_, norm_;
   bool portable_ = false;
+  bool avx2_ = avx2_available();
   std::array<std::vector<double>, D> centre_;      // centre coordinates per axis
   std::array<std::vector<double>, D + 2> sorted_;  // per-point fields in bin order
 };

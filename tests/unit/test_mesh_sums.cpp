@@ -156,6 +156,38 @@ TEST(MeshSums, FastLoopEqualsPortableLoop) {
   fast_equals_portable<3>(0.12, 0.1);
 }
 
+// The AVX2 loop (four candidates at a time, summed in the SSE2 loop's two lanes and order) gives
+// the SSE2 loop's sums bit for bit, far points and ranges of every length included.
+template <int D>
+void avx2_equals_sse2(double mesh_spacing, double h) {
+  const auto c = cloud<D>(D == 3 ? 3000 : 2000, 2.5 * h, 11u + static_cast<unsigned>(D));
+  AuxMesh<D> mesh(c.domain, mesh_spacing, std::array<bool, D>{});
+  const CubicSpline<D> w(h);
+  MeshSums<D> sums(mesh, w);
+  sums.bin(c.x);
+  std::vector<double> s[2], div[2], s2[2], div1[2];
+  for (int avx = 0; avx < 2; ++avx) {
+    sums.use_avx2_loop(avx == 1);
+    sums.sum(c.m, s[avx]);
+    sums.divergence_and_sum(c.m, c.rho, c.u, &c.m, div[avx], &s2[avx]);
+    sums.divergence(c.m, c.rho, c.u, div1[avx]);
+  }
+  for (std::size_t cc = 0; cc < mesh.size(); ++cc) {
+    EXPECT_EQ(s[0][cc], s[1][cc]) << "cell " << cc;
+    EXPECT_EQ(div[0][cc], div[1][cc]) << "cell " << cc;
+    EXPECT_EQ(s2[0][cc], s2[1][cc]) << "cell " << cc;
+    EXPECT_EQ(div1[0][cc], div1[1][cc]) << "cell " << cc;
+  }
+}
+
+TEST(MeshSums, Avx2LoopEqualsSse2LoopBitForBit) {
+  if (!MeshSums<2>::avx2_available()) GTEST_SKIP() << "no AVX2 on this processor";
+  avx2_equals_sse2<1>(0.011, 0.013);
+  avx2_equals_sse2<2>(0.05, 0.04);
+  avx2_equals_sse2<2>(0.03, 0.045);
+  avx2_equals_sse2<3>(0.12, 0.1);
+}
+
 // A point exactly at a centre gives W(0) and no gradient (no NaN from 1/r), one at a distance
 // whose square is a denormal W(0) too, and points very far away (clamped into the outermost bins,
 // at distances whose square overflows a float) add exactly nothing, with either loop.
