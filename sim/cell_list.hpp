@@ -175,38 +175,46 @@ class CellList {
   void list_row(int row, std::size_t n_real, double cut2) {
     auto& list = row_pairs_[static_cast<std::size_t>(row)];
     std::size_t k = 0;
-    const auto real = [&](std::int32_t p) { return static_cast<std::size_t>(order_[p]) < n_real; };
     row_blocks(row,
                [&](std::int32_t p0, std::int32_t p1, std::int32_t q0, std::int32_t q1, bool same) {
                  const std::size_t most =
                      static_cast<std::size_t>(p1 - p0) * static_cast<std::size_t>(q1 - q0);
                  if (list.size() < k + most) list.resize(2 * (k + most));  // kept across steps
-                 Pair* out = list.data();
-                 const Vec<D>* xs = sorted_x_.data();
-                 std::int32_t pr = p0, qr = q0;  // the ends of the two cells' reals
-                 while (pr < p1 && real(pr)) ++pr;
-                 while (qr < q1 && real(qr)) ++qr;
-                 for (std::int32_t p = p0; p < pr; ++p) {
-                   const std::int32_t i = order_[p];
-                   const Vec<D> xi = xs[p];
-                   for (std::int32_t q = same ? p + 1 : q0; q < q1; ++q) {
-                     const double r2 = (xi - xs[q]).squaredNorm();
-                     out[k] = {i, order_[q], r2};
-                     k += static_cast<std::size_t>(r2 < cut2);
-                   }
-                 }
-                 for (std::int32_t p = same ? p1 : pr; p < p1; ++p) {
-                   const std::int32_t i = order_[p];
-                   const Vec<D> xi = xs[p];
-                   for (std::int32_t q = q0; q < qr; ++q) {
-                     const double r2 = (xi - xs[q]).squaredNorm();
-                     out[k] = {order_[q], i, r2};  // a real first, as for_each_pair's swap
-                     k += static_cast<std::size_t>(r2 < cut2);
-                   }
-                 }
+                 k = list_block(list.data(), k, p0, p1, q0, q1, same, n_real, cut2);
                });
     row_count_[static_cast<std::size_t>(row)] = k;
     for (std::size_t e = 0; e < k; ++e) list[e].r = std::sqrt(list[e].r);
+  }
+  // The pairs of one block of list_row into out from out[k] on; returns the new end. (Arguments,
+  // not captures: a store into the list could alias a captured k or cut2, which the loop would then
+  // reload and store at every candidate.)
+  std::size_t list_block(Pair* out, std::size_t k, std::int32_t p0, std::int32_t p1,
+                         std::int32_t q0, std::int32_t q1, bool same, std::size_t n_real,
+                         double cut2) const {
+    const Vec<D>* xs = sorted_x_.data();
+    const std::int32_t* order = order_.data();
+    std::int32_t pr = p0, qr = q0;  // the ends of the two cells' reals
+    while (pr < p1 && static_cast<std::size_t>(order[pr]) < n_real) ++pr;
+    while (qr < q1 && static_cast<std::size_t>(order[qr]) < n_real) ++qr;
+    for (std::int32_t p = p0; p < pr; ++p) {
+      const std::int32_t i = order[p];
+      const Vec<D> xi = xs[p];
+      for (std::int32_t q = same ? p + 1 : q0; q < q1; ++q) {
+        const double r2 = (xi - xs[q]).squaredNorm();
+        out[k] = {i, order[q], r2};
+        k += static_cast<std::size_t>(r2 < cut2);
+      }
+    }
+    for (std::int32_t p = same ? p1 : pr; p < p1; ++p) {
+      const std::int32_t i = order[p];
+      const Vec<D> xi = xs[p];
+      for (std::int32_t q = q0; q < qr; ++q) {
+        const double r2 = (xi - xs[q]).squaredNorm();
+        out[k] = {order[q], i, r2};  // a real first, as for_each_pair's swap
+        k += static_cast<std::size_t>(r2 < cut2);
+      }
+    }
+    return k;
   }
 
   // The pairs of one row of cells (along the last axis) in for_each_pair's order.
