@@ -171,7 +171,7 @@ template <int D>
 void Solver<D>::predict_velocities(double dt) {
   const std::size_t n = ps_.size();
   if (open_.empty()) {
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+#pragma omp parallel for schedule(static) if (n >= kStreamingThreshold)
     for (std::size_t a = 0; a < n; ++a) ps_.u[a] += dt * acc_[a];
     return;
   }
@@ -187,7 +187,7 @@ void Solver<D>::predict_velocities(double dt) {
 template <int D>
 void Solver<D>::move_particles(double dt) {
   const std::size_t n = ps_.size();
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
+#pragma omp parallel for schedule(static) if (n >= kStreamingThreshold)
   for (std::size_t a = 0; a < n; ++a) ps_.r[a] += dt * ps_.u[a];
   wrap_periodic(ps_.r, params_);
   // The bodies move with the fluid: the density correction sees them at the step's end.
