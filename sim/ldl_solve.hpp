@@ -1,5 +1,5 @@
 // Back-substitution with a sparse L D L^T factor on both cores (the Poisson solves of the auxiliary
-// mesh, eqs. 3.4 and 3.12, run one or more of these every step).
+// mesh, eqs. 3.4 and 3.12, run one or more of these every step), from 128 x 128 unknowns on.
 //
 // CHOLMOD's cholmod_solve2 runs on one core, and at the production size (195 x 195 cells, 0.9 M
 // factor entries, read twice per solve) it is bound by memory bandwidth, which a second core
