@@ -3,6 +3,7 @@
 #include "body_scene.hpp"
 #include "expression.hpp"
 #include "schema.hpp"
+#include "sim/equation_of_state.hpp"
 
 #include <fmt/format.h>
 
@@ -659,6 +660,12 @@ void build_scheme(const io::Config& cfg, double dx, SolverParams<D>& p) {
   p.tait_gamma = cfg.get_float("scheme.tait_gamma");
   p.eta2_factor = cfg.get_float("scheme.eta2_factor");
   p.number_density = cfg.get_string("scheme.density") == "number-density";
+  p.continuity_density = cfg.get_string("scheme.density") == "continuity";
+  p.density_diffusion = cfg.get_float("scheme.density_diffusion");
+  if (p.continuity_density && (p.scheme != Scheme::Wcsph || p.eos != Eos::Tait))
+    case_error(cfg, "scheme.density",
+               "\"continuity\" is for wcsph with the Tait equation (scheme.eos = \"tait\"): the "
+               "incompressible schemes' density is the mesh's sum");
   p.aux_spacing = aux_spacing(cfg, dx);
   p.projection_passes = static_cast<int>(cfg.get_int("scheme.projection_passes"));
   p.refactor_density_matrix = cfg.get_string("scheme.density_matrix") == "refactor";
@@ -723,6 +730,15 @@ Scene<D> build_scene(const io::Config& cfg) {
   build_physics<D>(cfg, ctx.spacetime, sc.particles, wall_speed, p);
   build_scheme<D>(cfg, layout.dx, p);
   build_time<D>(cfg, sc);
+  if (p.continuity_density && !p.body_force_field) {
+    // Integrated from rho0 the fluid would first fall freely under its weight: it starts at rest.
+    try {
+      set_hydrostatic_densities<D>(sc.particles, p, layout.dx);
+    } catch (const std::invalid_argument& e) {
+      case_error(cfg, "physics.body_force",
+                 std::string(e.what()) + " (scheme.density = continuity)");
+    }
+  }
   return sc;
 }
 

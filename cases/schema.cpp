@@ -317,9 +317,17 @@ void add_scheme(io::Schema& s) {
       .add(num("scheme.eta2_factor", defaults.eta2_factor, "",
                "eta^2 = eta2_factor h^2 in Morris' viscosity (eq. 2.10).", 0.0, true, 1.0))
       .add(text("scheme.density", defaults.number_density ? "number-density" : "summation",
-                "Density formula: summation rho_a = sum_b m_b W_ab (eq. 2.7) or number-density "
-                "rho_a = m_a sum_b W_ab (sharp density jumps between fluids).",
-                {"summation", "number-density"}))
+                "Density formula: summation rho_a = sum_b m_b W_ab (eq. 2.7), number-density "
+                "rho_a = m_a sum_b W_ab (sharp density jumps between fluids) or continuity "
+                "(wcsph with Tait: d rho_a/dt = sum_b m_b U_ab . grad_a W_ab integrated, no "
+                "truncated sum at a free surface; under gravity the fluid starts hydrostatic).",
+                {"summation", "number-density", "continuity"}))
+      .add(num("scheme.density_diffusion", defaults.density_diffusion, "",
+               "delta of the density diffusion added to the continuity equation (delta-SPH, "
+               "Molteni & Colagrossi 2009, less the hydrostatic part, Fourtakas et al. 2019): "
+               "2 delta h c sum_b (rho_ab - rho^H_ab) r_ab . grad W_ab / r_ab^2 V_b; "
+               "scheme.density = \"continuity\" only; 0: none.",
+               0.0, false, 1.0))
       .add(num("scheme.aux_spacing", defaults.aux_spacing, "m",
                "Spacing of the auxiliary mesh of the pressure corrections; 0: "
                "scheme.aux_spacing_factor x the particle spacing.",

@@ -1,7 +1,10 @@
 #include "equation_of_state.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
+#include <stdexcept>
 
 namespace sph {
 
@@ -27,6 +30,45 @@ void EquationOfState<D>::pressure_from_density() {
   if (params.free_surface)
     for (auto& p : ps.p) p = std::max(p, 0.0);
 }
+
+template <int D>
+void set_hydrostatic_densities(Particles<D>& ps, const SolverParams<D>& params, double dx) {
+  int axis = -1;
+  for (int k = 0; k < D; ++k)
+    if (params.gravity[k] != 0.0) {
+      if (axis >= 0)
+        throw std::invalid_argument("a hydrostatic start needs gravity along one axis");
+      axis = k;
+    }
+  // No gravity: rho0 is at rest; along a periodic axis gravity is a drive, not a weight.
+  if (axis < 0 || params.sides[axis][0].kind == SideKind::Periodic) return;
+  if (params.eos != Eos::Tait)
+    throw std::invalid_argument("a hydrostatic start needs the Tait equation of state");
+  const double up = params.gravity[axis] < 0 ? 1.0 : -1.0, g = std::abs(params.gravity[axis]);
+  // The column of a particle: its lattice indices across gravity.
+  auto column = [&](const Vec<D>& x) {
+    std::array<long, D> c{};
+    for (int k = 0; k < D; ++k)
+      c[static_cast<std::size_t>(k)] =
+          k == axis ? 0 : std::lround(std::floor((x[k] - params.domain.lo[k]) / dx));
+    return c;
+  };
+  std::map<std::array<long, D>, double> top;
+  for (const auto& x : ps.r) {
+    auto [it, fresh] = top.try_emplace(column(x), up * x[axis]);
+    if (!fresh) it->second = std::max(it->second, up * x[axis]);
+  }
+  const double c2 = params.sound_speed * params.sound_speed, gamma = params.tait_gamma;
+  for (std::size_t a = 0; a < ps.size(); ++a) {
+    const double depth = top.at(column(ps.r[a])) + 0.5 * dx - up * ps.r[a][axis];
+    const double r0 = params.phases.empty() ? params.rho0 : phase_rho0(params, ps.phase[a]);
+    ps.rho[a] = r0 * std::pow(1.0 + gamma * g * depth / c2, 1.0 / gamma);
+  }
+}
+
+template void set_hydrostatic_densities<1>(Particles<1>&, const SolverParams<1>&, double);
+template void set_hydrostatic_densities<2>(Particles<2>&, const SolverParams<2>&, double);
+template void set_hydrostatic_densities<3>(Particles<3>&, const SolverParams<3>&, double);
 
 template class EquationOfState<1>;
 template class EquationOfState<2>;

@@ -2,6 +2,7 @@
 // state, in the momentum equation (2.9); no correction on a mesh.
 #pragma once
 
+#include "particles.hpp"
 #include "pressure_scheme.hpp"
 
 namespace sph {
@@ -20,5 +21,14 @@ class EquationOfState : public PressureScheme<D> {
  private:
   SchemeContext<D> c_;
 };
+
+// The densities of fluid at rest under a constant gravity along one axis, for a start of the
+// continuity equation in equilibrium: Tait's inverse of the hydrostatic pressure,
+//   rho_a = rho0 (1 + gamma p_a / (rho0 c^2))^(1/gamma),  p_a = rho0 |g| d_a,
+// d_a the depth of particle a below the top of its column (the particles within dx / 2 across
+// gravity; the top is the highest one's position plus dx / 2, where a lattice's surface sits).
+// Throws std::invalid_argument unless gravity is along one axis and the equation is Tait's.
+template <int D>
+void set_hydrostatic_densities(Particles<D>& ps, const SolverParams<D>& params, double dx);
 
 }  // namespace sph

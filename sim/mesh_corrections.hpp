@@ -79,11 +79,7 @@ class MeshCorrections : public PressureScheme<D> {
   // Dirichlet values at the Empty cells take it out (update_surface).
   bool gravity_gauge() const override { return !multiphase_ && !c_.params.body_force_field; }
   Vec<D> hydrostatic_gravity() const override {
-    if (!gravity_gauge()) return Vec<D>::Zero();
-    Vec<D> g = c_.params.gravity;
-    for (int k = 0; k < D; ++k)
-      if (c_.params.sides[k][0].kind == SideKind::Periodic) g[k] = 0.0;
-    return g;
+    return gravity_gauge() ? bounded_gravity(c_.params) : Vec<D>::Zero();
   }
 
   // Divergence projection, eq. (3.4): called after the predictor with ps.u = U* and the

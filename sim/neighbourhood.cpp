@@ -108,6 +108,18 @@ void Neighbourhood<D>::take_pressures(const Particles<D>& ps) {
 }
 
 template <int D>
+void Neighbourhood<D>::take_pressures(const Particles<D>& ps, const Vec<D>& g, bool clip) {
+  take_pressures(ps);
+  const std::size_t n = ps.size();
+  for (std::size_t k = 0; k < ghosts_.size(); ++k) {
+    const auto s = static_cast<std::size_t>(ghosts_.source[k]);
+    double& p = p_[n + k];
+    p += ps.rho[s] * g.dot(r_[n + k] - ps.r[s]);
+    if (clip) p = std::max(p, 0.0);
+  }
+}
+
+template <int D>
 void Neighbourhood<D>::impermeable_velocities(const Particles<D>& ps,
                                               std::vector<Vec<D>>& out) const {
   const std::size_t n = ps.size();

@@ -71,6 +71,9 @@ class Neighbourhood {
   void refresh_velocities(const Particles<D>& ps);  // ghost u from the real u
   void take_densities(const Particles<D>& ps);      // rho and mu from the particles' rho
   void take_pressures(const Particles<D>& ps);      // p from the particles' p
+  // ... and a wall's mirror carries its source's p plus the hydrostatic rho g.(x_mirror - x_source)
+  // of the constant g (Adami et al. 2012's wall pressure), at least 0 with `clip`.
+  void take_pressures(const Particles<D>& ps, const Vec<D>& g, bool clip);
   // Reals' velocities followed by the ghosts' impermeable-wall velocities (for divergences).
   void impermeable_velocities(const Particles<D>& ps, std::vector<Vec<D>>& out) const;
 

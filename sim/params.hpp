@@ -37,6 +37,10 @@ struct SolverParams {
   double tait_gamma = 7.0;
   double eta2_factor = 0.01;    // eta^2 = eta2_factor h^2 in Morris' viscosity (2.10)
   bool number_density = false;  // rho_a = m_a sum_b W_ab instead of eq. (2.7)
+  // wcsph: the density integrated by the continuity equation instead of the sum (2.7) (its state
+  // is then part of the restart; the scene starts it hydrostatic).
+  bool continuity_density = false;
+  double density_diffusion = 0.1;  // delta of delta-SPH's density diffusion (continuity only)
 
   double dt = 0.0;                // fixed time step; 0 picks it from the stability limits each step
   double velocity_scale = 0.0;    // expected |U|max (lid speed, ...), used by the CFL limit
@@ -78,6 +82,17 @@ struct SolverParams {
   // Solid bodies inside the domain (body_params.hpp, bodies.hpp); none by default.
   std::vector<BodyParams<D>> bodies{};
 };
+
+// The constant g along the bounded axes: the part a hydrostatic pressure balances (along a periodic
+// axis g is a drive); zero with a body-force field.
+template <int D>
+Vec<D> bounded_gravity(const SolverParams<D>& p) {
+  if (p.body_force_field) return Vec<D>::Zero();
+  Vec<D> g = p.gravity;
+  for (int k = 0; k < D; ++k)
+    if (p.sides[k][0].kind == SideKind::Periodic) g[k] = 0.0;
+  return g;
+}
 
 // Reference density and kinematic viscosity of a phase.
 template <int D>

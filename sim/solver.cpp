@@ -75,7 +75,7 @@ Solver<D>::Solver(const SolverParams<D>& params, Particles<D> initial, double ti
         "no stability limit applies to choose the time step (inviscid, no body force, no velocity "
         "scale): give a time step");
   nb_.build(ps_);
-  compute_density();
+  compute_density(0.0);
   detect_free_surface();
   compute_pressure();
   update_bodies();
@@ -131,7 +131,7 @@ void Solver<D>::step(double dt) {
   }
   check_blow_up(ps_, params_, scheme_->sound_speed(), dt, step_, time_, initial_limits_,
                 step_limits_, timings_);
-  evaluate_state();
+  evaluate_state(dt);
 }
 
 template <int D>
@@ -206,12 +206,12 @@ void Solver<D>::regularise(double dt) {
 }
 
 template <int D>
-void Solver<D>::evaluate_state() {
+void Solver<D>::evaluate_state(double dt) {
   if (nb_.current())
     nb_.refresh_velocities(ps_);
   else
     nb_.build(ps_);
-  compute_density();
+  compute_density(dt);
   detect_free_surface();
   compute_pressure();
   update_bodies();
@@ -249,10 +249,17 @@ void Solver<D>::check_bodies(long step, double time) {
 }
 
 template <int D>
-void Solver<D>::compute_density() {
+void Solver<D>::compute_density(double dt) {
   nb_.list_pairs();  // timed as the neighbourhood
   PartTimer timer(timings_, StepPart::Density);
   const std::size_t n = ps_.size();
+  if (params_.continuity_density) {
+    // rho^{n+1} = rho^n + dt sum_b m_b U_ab . grad_a W_ab at r^{n+1}, U^{n+1} (symplectic Euler,
+    // like the positions): a free surface truncates no sum here, so its particles keep rho0.
+    if (dt > 0) integrate_density(dt);
+    nb_.take_densities(ps_);
+    return;
+  }
   const bool nd = params_.number_density;
   sum_.assign(n, 0.0);
   nb_.for_each_pair(DensitySum<D>{kernel_, nb_.m(), sum_, n, nd});
@@ -262,11 +269,37 @@ void Solver<D>::compute_density() {
   nb_.take_densities(ps_);
 }
 
+// rho^{n+1} = rho^n + dt (sum_b m_b U_ab . grad_a W_ab + the density diffusion), at r^{n+1} and
+// U^{n+1} (symplectic Euler, like the positions); the neighbourhood holds rho^n.
+template <int D>
+void Solver<D>::integrate_density(double dt) {
+  const std::size_t n = ps_.size();
+  std::vector<Vec<D>> u;
+  nb_.impermeable_velocities(ps_, u);
+  sum_.assign(n, 0.0);
+  nb_.for_each_pair(ContinuitySum<D>{kernel_, u, nb_.m(), sum_, n});
+  if (params_.density_diffusion > 0) {
+    const double c = scheme_->sound_speed();
+    std::vector<Vec<D>> anchor(nb_.r());
+    for (std::size_t i = n; i < nb_.boundary_begin(); ++i) anchor[i] = nb_.r()[nb_.source(i)];
+    const Vec<D> k = bounded_gravity(params_) * (params_.rho0 / (c * c));
+    nb_.for_each_pair(DensityDiffusion<D>{kernel_, anchor, nb_.m(), nb_.rho(), k,
+                                          2.0 * params_.density_diffusion * params_.h * c, sum_,
+                                          n});
+  }
+  for (std::size_t a = 0; a < n; ++a) ps_.rho[a] += dt * sum_[a];
+}
+
 template <int D>
 void Solver<D>::compute_pressure() {
   scheme_->pressure_from_density();
   // Incompressible schemes: p holds the pressure of the last projection (eq. 3.4).
-  nb_.take_pressures(ps_);
+  // wcsph under gravity: the mirrors' pressure must hold the wall row up (with the source's p it
+  // lacks rho g dx, and the row sinks onto the wall); only with the continuity density so far.
+  if (params_.continuity_density)
+    nb_.take_pressures(ps_, bounded_gravity(params_), params_.free_surface);
+  else
+    nb_.take_pressures(ps_);
 }
 
 template <int D>
@@ -419,7 +452,7 @@ void Solver<D>::apply_density_correction() {
   scheme_->correct_positions();
   wall_reflections_ += reflect_at_walls(ps_, params_);
   nb_.build(ps_);
-  compute_density();
+  compute_density(0.0);
   detect_free_surface();
   compute_pressure();
   compute_diagnostics();

@@ -126,9 +126,12 @@ class Solver {
   void predict_velocities(double dt);  // U* = U^n + dt dU/dt, eq. (4.1)
   void move_particles(double dt);      // r~ = r^n + dt U^{n+1}
   void regularise(double dt);          // particle shifting (particle_shifting.hpp)
-  // The state at the new positions: neighbourhood, density (2.7), pressure, diagnostics.
-  void evaluate_state();
-  void compute_density();
+  // The state at the new positions: neighbourhood, density (2.7), pressure, diagnostics; dt is the
+  // step just taken (the continuity equation integrates the density over it).
+  void evaluate_state(double dt);
+  // Eq. (2.7), or with params.continuity_density rho += dt d rho / dt (dt = 0: the state's rho).
+  void compute_density(double dt);
+  void integrate_density(double dt);  // the continuity equation's step
   void detect_free_surface();
   void compute_pressure();
   void compute_diagnostics();

@@ -29,6 +29,50 @@ struct DensitySum {
   }
 };
 
+// The continuity equation (Monaghan 1992), d rho_a / dt = sum_b m_b U_ab . grad_a W_ab, with the
+// ghosts' impermeable-wall velocities; the pair term is the same for a and b (grad_b W_ba = -grad_a
+// W_ab, U_ba = -U_ab).
+template <int D>
+struct ContinuitySum {
+  const CubicSpline<D>& w;
+  const std::vector<Vec<D>>& u;
+  const std::vector<double>& m;
+  std::vector<double>& rate;  // accumulates d rho / dt
+  std::size_t n_real;
+
+  void operator()(int a, int b, const Vec<D>& rab, double r) const {
+    const double s = (u[a] - u[b]).dot(w.gradient(rab, r));
+    rate[a] += m[b] * s;
+    if (static_cast<std::size_t>(b) < n_real) rate[b] += m[a] * s;
+  }
+};
+
+// The density diffusion of delta-SPH (Molteni & Colagrossi 2009) added to the continuity equation,
+//   d rho_a / dt += 2 delta h c sum_b (rho_ab - rho^H_ab) (r_ab . grad_a W_ab) / r_ab^2 m_b /
+//   rho_b,
+// a Laplacian of the density that damps its particle-scale noise. rho^H_ab = k . (x_a - x_b) is the
+// hydrostatic difference (k = rho0 g / c^2; Fourtakas et al. 2019), so that a fluid at rest does
+// not diffuse; x is a particle's anchor: its position, a ghost's source's (the ghost then carries
+// its source's departure from the hydrostatic density: no flux through a wall).
+template <int D>
+struct DensityDiffusion {
+  const CubicSpline<D>& w;
+  const std::vector<Vec<D>>& anchor;
+  const std::vector<double>& m;
+  const std::vector<double>& rho;
+  const Vec<D>& k;            // rho0 g / c^2
+  double coefficient;         // 2 delta h c
+  std::vector<double>& rate;  // accumulates d rho / dt
+  std::size_t n_real;
+
+  void operator()(int a, int b, double r) const {
+    const double dyn = rho[a] - rho[b] - k.dot(anchor[a] - anchor[b]);
+    const double s = coefficient * dyn * w.derivative(r) / r;
+    rate[a] += s * m[b] / rho[b];
+    if (static_cast<std::size_t>(b) < n_real) rate[b] -= s * m[a] / rho[a];
+  }
+};
+
 // The momentum equation's pair terms, eqs. (2.9)-(2.10):
 //   dU_a/dt = g - sum_b [ m_b (P_a/rho_a^2 + P_b/rho_b^2) grad_a W_ab - Pi_ab ],
 //   Pi_ab = m_b (mu_a + mu_b) (r_ab . grad_a W_ab) / (rho_a rho_b (r_ab^2 + eta^2)) U_ab  (Morris).

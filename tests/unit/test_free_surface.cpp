@@ -1,4 +1,5 @@
 // Free surfaces (sim/free_surface.hpp and what uses it): the detection of the surface particles.
+#include "sim/equation_of_state.hpp"
 #include "sim/free_surface.hpp"
 #include "sim/solver.hpp"
 
@@ -110,6 +111,81 @@ TEST(FreeSurface, ManufacturedPoissonSolutionWithAFreeBoundaryConverges) {
   EXPECT_LT(e40, 1e-2);
   EXPECT_GT(e20 / e40, 3.0) << e20 << " " << e40;
   EXPECT_GT(e40 / e80, 3.0) << e40 << " " << e80;
+}
+
+}  // namespace
+}  // namespace sph
+
+namespace sph {
+namespace {
+
+// wcsph with the continuity density (params.continuity_density): a column 1 wide and 0.5 deep in
+// the unit box, walls all round, under gravity, c = 10 (g H)^(1/2).
+SolverParams<2> wcsph_column_params(bool continuity) {
+  SolverParams<2> p;
+  p.h = 1.3 * kDx;
+  p.spacing = kDx;
+  p.rho0 = 1000.0;
+  p.nu = 0.01;
+  p.gravity = Vec<2>(0.0, -9.81);
+  p.scheme = Scheme::Wcsph;
+  p.sound_speed = 10.0 * std::sqrt(9.81 * 0.5);
+  p.velocity_scale = std::sqrt(9.81 * 0.5);
+  p.free_surface = true;
+  p.continuity_density = continuity;
+  return p;
+}
+
+Particles<2> water_column(const SolverParams<2>& p, bool hydrostatic) {
+  Particles<2> ps = column(kN, kN / 2);
+  for (std::size_t a = 0; a < ps.size(); ++a) {
+    ps.m[a] = p.rho0 * kDx * kDx;
+    ps.rho[a] = p.rho0;
+  }
+  if (hydrostatic) set_hydrostatic_densities<2>(ps, p, kDx);
+  return ps;
+}
+
+// Tait's inverse of rho0 g d, d the depth below the column's top (the top row's d is dx / 2).
+TEST(FreeSurface, HydrostaticDensitiesGiveTheHydrostaticTaitPressure) {
+  const SolverParams<2> p = wcsph_column_params(true);
+  const Particles<2> ps = water_column(p, true);
+  const double c2 = p.sound_speed * p.sound_speed;
+  for (std::size_t a = 0; a < ps.size(); ++a) {
+    const double tait = p.rho0 * c2 / 7.0 * (std::pow(ps.rho[a] / p.rho0, 7.0) - 1.0);
+    EXPECT_NEAR(tait, p.rho0 * 9.81 * (0.5 - ps.r[a][1]), 1e-9 * p.rho0 * 9.81 * 0.5) << a;
+  }
+  SolverParams<2> tilted = p;
+  tilted.gravity = Vec<2>(1.0, -9.81);
+  Particles<2> copy = ps;
+  EXPECT_THROW(set_hydrostatic_densities<2>(copy, tilted, kDx), std::invalid_argument);
+}
+
+// The largest speed over (g H)^(1/2) and the largest pressure error below the surface layer
+// (deeper than 2h) over rho0 g H, after 0.3 s.
+std::pair<double, double> column_after(bool continuity) {
+  const SolverParams<2> p = wcsph_column_params(continuity);
+  Solver<2> s(p, water_column(p, continuity));
+  while (s.time() < 0.3) s.step(s.next_dt());
+  double speed = 0, perr = 0;
+  const auto& ps = s.particles();
+  for (std::size_t a = 0; a < ps.size(); ++a) {
+    speed = std::max(speed, ps.u[a].norm());
+    if (ps.r[a][1] < 0.5 - 2 * p.h)
+      perr = std::max(perr, std::abs(ps.p[a] - p.rho0 * 9.81 * (0.5 - ps.r[a][1])));
+  }
+  return {speed / std::sqrt(9.81 * 0.5), perr / (p.rho0 * 9.81 * 0.5)};
+}
+
+// Started hydrostatic, the continuity density keeps the column at rest (the summed density starts
+// it at rho0 everywhere: it falls, and rings at a tenth of (g H)^(1/2), 50 % off in pressure).
+TEST(FreeSurface, ContinuityDensityKeepsAColumnAtRest) {
+  const auto [speed, perr] = column_after(true);
+  EXPECT_LT(speed, 1e-3);
+  EXPECT_LT(perr, 0.015);  // 1.1 % at 20 x 10, at the floor
+  const auto [speed_sum, perr_sum] = column_after(false);
+  EXPECT_GT(speed_sum, 10 * speed);
+  EXPECT_GT(perr_sum, 0.1);
 }
 
 }  // namespace
