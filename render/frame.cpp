@@ -144,6 +144,28 @@ int axis_labels(double lo, double hi) {
   return round && n >= 3 && n <= 11 ? n : 6;
 }
 
+// The axis's span and label count: [lo, hi] with axis_labels' count when its ends are round
+// numbers; else the part of it between its first and last multiples of a round step (at least
+// four of them).
+struct AxisSpan {
+  double lo, hi;
+  int labels;
+};
+AxisSpan round_span(double lo, double hi) {
+  const int n = axis_labels(lo, hi);
+  const double coarse = nice_step(hi - lo, 5);
+  if (std::abs(lo / coarse - std::round(lo / coarse)) < 1e-6 &&
+      std::abs(hi / coarse - std::round(hi / coarse)) < 1e-6)
+    return {lo, hi, n};
+  for (int count : {5, 8}) {
+    const double step = nice_step(hi - lo, count);
+    const double a = std::ceil(lo / step - 1e-6) * step, b = std::floor(hi / step + 1e-6) * step;
+    const long ticks = std::lround((b - a) / step) + 1;
+    if (ticks >= 4 && ticks <= 11) return {a, b, static_cast<int>(ticks)};
+  }
+  return {lo, hi, n};
+}
+
 std::string format_number(double v) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.4g", v);
@@ -312,7 +334,7 @@ struct FrameRenderer::Impl {
   // zone's particles, not over them).
   void add_axes(const Box<2>& domain, const Box<2>& box) {
     const int fs = std::max(8, static_cast<int>(0.018 * opt.height));
-    auto make = [&](double x1, double y1, double x2, double y2, double r1, double r2,
+    auto make = [&](double x1, double y1, double x2, double y2, double r1, double r2, int labels,
                     const char* name) {
       vtkNew<vtkAxisActor2D> axis;
       axis->GetPositionCoordinate()->SetCoordinateSystemToWorld();
@@ -320,7 +342,7 @@ struct FrameRenderer::Impl {
       axis->GetPosition2Coordinate()->SetCoordinateSystemToWorld();
       axis->GetPosition2Coordinate()->SetValue(x2, y2, 0.0);
       axis->SetRange(r1, r2);
-      axis->SetNumberOfLabels(axis_labels(std::min(r1, r2), std::max(r1, r2)));
+      axis->SetNumberOfLabels(labels);
       axis->AdjustLabelsOff();
       axis->SetLabelFormat("%g");
       axis->SetTitle(name);
@@ -335,9 +357,14 @@ struct FrameRenderer::Impl {
       axis->GetProperty()->SetLineWidth(1.0f);
       scene->AddActor2D(axis);
     };
-    make(domain.lo.x(), box.lo.y(), domain.hi.x(), box.lo.y(), domain.lo.x(), domain.hi.x(), "x");
+    // The labels fall evenly over the axis's range: over a domain whose ends are not round
+    // numbers (a dam break's 5a = 0.28575) the axis spans only the round ticks inside it, so that
+    // the labels are round (the outline still shows the domain).
+    const AxisSpan sx = round_span(domain.lo.x(), domain.hi.x());
+    const AxisSpan sy = round_span(domain.lo.y(), domain.hi.y());
+    make(sx.lo, box.lo.y(), sx.hi, box.lo.y(), sx.lo, sx.hi, sx.labels, "x");
     // Drawn top to bottom so that ticks and labels fall outside the domain, on the left.
-    make(box.lo.x(), domain.hi.y(), box.lo.x(), domain.lo.y(), domain.hi.y(), domain.lo.y(), "y");
+    make(box.lo.x(), sy.hi, box.lo.x(), sy.lo, sy.hi, sy.lo, sy.labels, "y");
   }
 
   void add_outline(const Box<2>& d, double z) {
