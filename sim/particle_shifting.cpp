@@ -62,6 +62,24 @@ void constrain_shift(const Vec<D>& x, const Vec<D>& grad_colour, const SolverPar
   }
 }
 
+// With a free surface, the surface layer: the free-surface particles and those with one within the
+// kernel support. Their truncated concentration would push them out of the fluid (the jittered
+// tank blows up at t = 2). Lind et al. (2012) keep only the shift along the surface; with the
+// normal from the concentration gradient itself that part is zero, so they are not shifted.
+template <int D>
+std::vector<char> surface_layer(const Particles<D>& ps, const Neighbourhood<D>& nb) {
+  const std::size_t n = ps.size();
+  std::vector<char> layer(n, 0);
+  if (ps.free_surface.size() != n) return layer;
+  for (std::size_t a = 0; a < n; ++a) layer[a] = ps.free_surface[a] ? 1 : 0;
+  nb.for_each_pair([&](int a, int b, double) {
+    if (nb.is_boundary(static_cast<std::size_t>(b))) return;
+    if (ps.free_surface[nb.source(static_cast<std::size_t>(b))]) layer[a] = 1;
+    if (static_cast<std::size_t>(b) < n && ps.free_surface[a]) layer[b] = 1;
+  });
+  return layer;
+}
+
 }  // namespace
 
 template <int D>
@@ -83,9 +101,12 @@ ShiftingResult<D> particle_shifts(const Particles<D>& ps, const Neighbourhood<D>
   double umax = 0.0;
   for (const auto& u : ps.u) umax = std::max(umax, u.norm());
   const double diff = std::min(params.shifting_coefficient * h * umax * dt, kMaxDiffusion * h * h);
+  const std::vector<char> layer =
+      params.free_surface ? surface_layer(ps, nb) : std::vector<char>(n, 0);
   for (std::size_t a = 0; a < n; ++a) {
     if (!frozen.empty() && frozen[a]) continue;
     if (!params.domain.contains(ps.r[a])) continue;
+    if (layer[a]) continue;
     Vec<D> dr = -diff * grad_c[a];
     const double len = dr.norm();
     if (len > kMaxShift * h) dr *= kMaxShift * h / len;

@@ -1,6 +1,7 @@
 // Particle shifting (sim/particle_shifting.hpp) and the disorder measure (sim/disorder.hpp): what
 // the shift conserves and what the boundaries forbid.
 #include "sim/disorder.hpp"
+#include "sim/free_surface.hpp"
 #include "sim/particle_shifting.hpp"
 #include "sim/solver.hpp"
 #include "sim/walls.hpp"
@@ -287,6 +288,46 @@ TEST(Disorder, ZeroOnTheLatticeAndGrowsWithJitter) {
   const double rms = std::sqrt(std::inner_product(d.begin(), d.end(), d.begin(), 0.0) /
                                static_cast<double>(d.size()));
   EXPECT_GT(rms, 0.01);
+}
+
+}  // namespace
+}  // namespace sph
+
+namespace sph {
+namespace {
+
+// With a free surface (the lower half of the jittered box filled), the surface layer is not
+// shifted: without that its truncated concentration pushes the top row out of the fluid.
+TEST(ParticleShifting, NotAtAFreeSurface) {
+  auto p = params();
+  const CubicSpline<2> w(p.h);
+  StepTimings t;
+  Particles<2> all = particles(false), ps;
+  for (std::size_t a = 0; a < all.size(); ++a)
+    if (all.r[a][1] < 0.5) ps.push_back(all.r[a], all.u[a], all.m[a], all.rho[a], 0, all.id[a]);
+  {
+    Neighbourhood<2> nb(p, w, t);
+    nb.set_cell_bounds(Box<2>{Vec<2>::Constant(-w.support()), Vec<2>::Constant(1 + w.support())});
+    nb.build(ps);
+    ps.free_surface = free_surface_flags<2>(position_divergence(nb, w));
+  }
+  const Shifted free = shifts(p, ps, {}, w, t);
+  p.free_surface = true;
+  const Shifted kept = shifts(p, ps, {}, w, t);
+  double out = 0, interior = 0;
+  int surface = 0;
+  for (std::size_t a = 0; a < ps.size(); ++a) {
+    if (ps.free_surface[a]) {
+      ++surface;
+      EXPECT_EQ(kept.res.shift[a].norm(), 0.0) << a;
+      if (ps.r[a][1] > 0.4) out += free.res.shift[a][1];
+    } else if (ps.r[a][1] < 0.5 - 2 * w.support()) {
+      interior = std::max(interior, kept.res.shift[a].norm());
+    }
+  }
+  EXPECT_GT(surface, kN / 2);
+  EXPECT_GT(out, 0.0);  // outwards, without the surface's treatment
+  EXPECT_GT(interior, 0.0);
 }
 
 }  // namespace
