@@ -356,7 +356,7 @@ void add_scheme(io::Schema& s) {
                 "none (the paper's method) or fickian (Lind et al. 2012: each particle moves by "
                 "-D grad C down the gradient of the particle concentration C, velocity corrected "
                 "to first order; no shift through walls, across the interface of two fluids, nor "
-                "of inlet and outlet zone particles). Any scheme.",
+                "of inlet and outlet zone particles and a free surface's layer). Any scheme.",
                 names_of(kShiftingNames)))
       .add(num("scheme.shifting_coefficient", defaults.shifting_coefficient, "",
                "Coefficient A of the shifting's diffusion coefficient D = A h |U|max dt (m^2; "
