@@ -136,6 +136,7 @@ struct SweepCommand {
   CLI::App* cmd = nullptr;
   SweepOptions opt;
   std::string schemes, spacings, resolutions, factors, out;
+  std::vector<std::string> vary;
   bool no_charts = false;
 
   void add(CLI::App& cli) {
@@ -153,6 +154,10 @@ struct SweepCommand {
                     "Comma-separated multiples of the stability limit (each time.* coefficient "
                     "scaled, time.dt = 0); default: the case's time step");
     cmd->add_option("--set", opt.overrides, "Override a case key in every run (repeatable)")
+        ->take_all();
+    cmd->add_option("--vary", vary,
+                    "KEY=V1,V2,...: one run per value of a case key (repeatable: every "
+                    "combination), e.g. --vary time.integrator=euler,midpoint")
         ->take_all();
     cmd->add_option("--out", out, "Output folder (default: output/sweep/<case name>/)");
     cmd->add_option("--jobs,-j", opt.jobs,
@@ -173,6 +178,7 @@ struct SweepCommand {
       if (!spacings.empty()) opt.spacings = parse_number_list(spacings, "--spacings");
       if (!resolutions.empty()) opt.resolutions = parse_count_list(resolutions, "--resolutions");
       if (!factors.empty()) opt.dt_factors = parse_number_list(factors, "--dt-factors");
+      for (const auto& v : vary) opt.vary.push_back(parse_vary(v));
     } catch (const std::invalid_argument& e) {
       sph::app::error(std::string("sweep ") + e.what());
       return kBadInput;

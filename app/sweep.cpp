@@ -94,6 +94,7 @@ std::string group_of(const SweepRow& r, bool by_factor, bool by_resolution) {
   std::string g = r.point.scheme;
   if (by_resolution) g += fmt::format(" n={}", r.point.resolution);
   if (by_factor && r.point.dt_factor) g += fmt::format(" dt x{}", sweep_number(*r.point.dt_factor));
+  for (const auto& [key, value] : r.point.varied) g += " " + vary_name(key, value);
   return g;
 }
 

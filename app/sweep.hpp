@@ -36,6 +36,8 @@ struct SweepOptions {
   std::vector<long> resolutions;       // particles along the first axis (spacing = extent / N)
   std::vector<double> dt_factors;      // multiples of the stability limit; empty: case's step
   std::vector<std::string> overrides;  // --set key=value, applied to every run
+  // --vary key=v1,v2,...: each key's values, one run per combination (innermost, in order given).
+  std::vector<std::pair<std::string, std::vector<std::string>>> vary;
   std::optional<std::filesystem::path> out_dir;  // default output/sweep/<case name>/
   std::vector<std::string> figures;  // figures of merit to chart (default: the scene's errors)
   int jobs = 1;                      // runs at the same time (threads)
@@ -59,6 +61,8 @@ struct SweepPoint {
   double spacing = 0;
   long resolution = 0;                 // round(extent / spacing)
   std::optional<double> dt_factor;     // none: the case's own time step
+  // The --vary values of this run (key, value), in the order of the --vary options.
+  std::vector<std::pair<std::string, std::string>> varied;
   std::string name;                    // sub-folder, e.g. "wcsph_n40_dt2"
   std::vector<std::string> overrides;  // the --set list of this run (the sweep's own last)
 };
@@ -169,6 +173,51 @@ inline std::vector<std::string> parse_scheme_list(const std::string& text,
   return out;
 }
 
+// One --vary option "key=v1,v2,...": the case key and its values (each a TOML value as --set takes
+// it). Throws std::invalid_argument naming the option on a missing key, an empty or repeated value.
+inline std::pair<std::string, std::vector<std::string>> parse_vary(const std::string& text) {
+  const auto eq = text.find('=');
+  const std::string key = sweep_detail::trim(eq == std::string::npos ? "" : text.substr(0, eq));
+  if (key.empty())
+    throw std::invalid_argument("--vary: '" + text + "' is not KEY=VALUE1,VALUE2,...");
+  auto values = parse_list(text.substr(eq + 1), "--vary " + key);
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (std::find(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(i), values[i]) !=
+        values.begin() + static_cast<std::ptrdiff_t>(i))
+      throw std::invalid_argument("--vary " + key + ": '" + values[i] + "' is given twice");
+  return {key, values};
+}
+
+// The part of a run's folder name for a varied key: the key's last component and the value, with
+// characters other than letters, digits, '.', '-' replaced by '-' (time.integrator=midpoint ->
+// "integrator-midpoint").
+inline std::string vary_name(const std::string& key, const std::string& value) {
+  const auto dot = key.rfind('.');
+  std::string s = (dot == std::string::npos ? key : key.substr(dot + 1)) + "-" + value;
+  for (char& ch : s)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '.' && ch != '-') ch = '-';
+  return s;
+}
+
+// Every combination of the --vary values, the first option outermost; one empty combination
+// without --vary. Throws std::invalid_argument for a key given twice.
+inline std::vector<std::vector<std::pair<std::string, std::string>>> vary_combinations(
+    const std::vector<std::pair<std::string, std::vector<std::string>>>& vary) {
+  std::vector<std::vector<std::pair<std::string, std::string>>> out{{}};
+  std::set<std::string> keys;
+  for (const auto& [key, values] : vary) {
+    if (!keys.insert(key).second) throw std::invalid_argument("--vary " + key + ": given twice");
+    std::vector<std::vector<std::pair<std::string, std::string>>> next;
+    for (const auto& combination : out)
+      for (const auto& v : values) {
+        next.push_back(combination);
+        next.back().emplace_back(key, v);
+      }
+    out = std::move(next);
+  }
+  return out;
+}
+
 // A number as a TOML value and a folder-name part: the shortest form that reads back the same.
 inline std::string sweep_number(double v) { return io::format_csv_number(v); }
 
@@ -191,21 +240,26 @@ inline std::vector<SweepPoint> expand_sweep(const SweepOptions& o, const SweepCa
   for (double f : o.dt_factors) factors.emplace_back(f);
   if (factors.empty()) factors.emplace_back(std::nullopt);
 
+  const auto combinations = vary_combinations(o.vary);
+
   std::vector<SweepPoint> out;
   std::set<std::string> names;
   for (const auto& scheme : schemes)
     for (double dx : spacings)
-      for (const auto& f : factors) {
+      for (const auto& f : factors)
+        for (const auto& varied : combinations) {
         SweepPoint p;
         p.scheme = scheme;
         p.spacing = dx;
         p.resolution = std::lround(c.extent / dx);
         p.dt_factor = f;
+        p.varied = varied;
         const bool whole = std::abs(c.extent / dx - static_cast<double>(p.resolution)) <
                            1e-6 * static_cast<double>(std::max(1L, p.resolution));
         p.name = scheme + "_" +
                  (whole ? "n" + std::to_string(p.resolution) : "dx" + sweep_number(dx)) + "_" +
                  (f ? "dt" + sweep_number(*f) : std::string("dtcase"));
+        for (const auto& [key, value] : varied) p.name += "_" + vary_name(key, value);
         if (!names.insert(p.name).second)
           throw std::invalid_argument("two runs of the sweep would share the folder '" + p.name +
                                       "' (spacings too close?)");
@@ -221,6 +275,8 @@ inline std::vector<SweepPoint> expand_sweep(const SweepOptions& o, const SweepCa
           p.overrides.push_back("time.sound=" + sweep_number(*f * c.sound));
           p.overrides.push_back("time.body_force=" + sweep_number(*f * c.body_force));
         }
+        // The varied keys last: a --vary of a time.* coefficient wins over the dt factor's.
+        for (const auto& [key, value] : varied) p.overrides.push_back(key + "=" + value);
         out.push_back(std::move(p));
       }
   return out;
@@ -231,12 +287,19 @@ inline std::vector<std::string> sweep_columns(const std::vector<SweepRow>& rows)
   std::vector<std::string> cols{
       "run",       "scheme",   "spacing",        "resolution",   "particles",  "dt_factor",
       "dt",        "steps",    "particle_steps", "wall_seconds", "status",     "stable",
-      "exit_code", "end_time", "time_reached",   "blowup_step",  "blowup_time"};
+      "exit_code", "end_time", "time_reached",   "blowup_step",  "blowup_time", "varied"};
   std::set<std::string> figs;
   for (const auto& r : rows)
     for (const auto& [k, v] : r.figures) figs.insert(k);
   cols.insert(cols.end(), figs.begin(), figs.end());
   return cols;
+}
+
+// The --vary values of a run as "key=value key=value" (empty without --vary).
+inline std::string varied_text(const SweepPoint& p) {
+  std::string s;
+  for (const auto& [key, value] : p.varied) s += (s.empty() ? "" : " ") + key + "=" + value;
+  return s;
 }
 
 // sweep.csv as text: one row per run; empty cells for what a run does not have (no figures after
@@ -265,7 +328,8 @@ inline std::string sweep_csv(const std::vector<SweepRow>& rows) {
         num(r.end_time),
         num(r.time_reached),
         r.blowup_step >= 0 ? std::to_string(r.blowup_step) : std::string(),
-        num(r.blowup_time)};
+        num(r.blowup_time),
+        varied_text(r.point)};
     for (std::size_t i = cells.size(); i < cols.size(); ++i) {
       const auto it = r.figures.find(cols[i]);
       cells.push_back(it == r.figures.end() ? std::string() : num(it->second));

@@ -673,6 +673,15 @@ template <int D>
 void build_time(const io::Config& cfg, Scene<D>& sc) {
   auto& p = sc.params;
   p.dt = cfg.get_float("time.dt");
+  p.integrator = *parse_integrator(cfg.get_string("time.integrator"));
+  if (p.integrator != Integrator::Euler)
+    for (const auto& axis : p.sides)
+      for (const auto& side : axis)
+        if (side.kind == SideKind::Inlet || side.kind == SideKind::Outlet)
+          case_error(cfg, "time.integrator",
+                     fmt::format("{} does not support inlet and outlet sides (the zones' "
+                                 "particles and the inflow are advanced once per step): use euler",
+                                 to_string(p.integrator)));
   p.cfl_coefficient = cfg.get_float("time.cfl");
   p.viscous_coefficient = cfg.get_float("time.viscous");
   p.force_coefficient = cfg.get_float("time.body_force");

@@ -359,6 +359,13 @@ void add_scheme(io::Schema& s) {
 void add_time(io::Schema& s) {
   const SolverParams<2>& defaults = solver_defaults();
   s.add(num("time.end", std::nullopt, "s", "Simulated end time.", 0.0, true))
+      .add(text("time.integrator", to_string(defaults.integrator),
+                "Time integrator: euler (the paper's first-order step, eqs. 4.1-4.2) or midpoint "
+                "(the explicit midpoint rule, second order in dt: a half step and a full step, "
+                "each with its own forces and projection (3.4), the density correction (3.12) "
+                "once at the end; about 1.7 x the cost of a step). midpoint: not with inlet or "
+                "outlet sides.",
+                names_of(kIntegratorNames)))
       .add(num("time.dt", defaults.dt, "s",
                "Fixed time step; 0 chooses it every step from the stability limits.", 0.0))
       .add(num("time.cfl", defaults.cfl_coefficient, "", "dt <= cfl h / |U|max.", 0.0, true, 10.0))

@@ -38,6 +38,8 @@ struct SolverParams {
   double eta2_factor = 0.01;    // eta^2 = eta2_factor h^2 in Morris' viscosity (2.10)
   bool number_density = false;  // rho_a = m_a sum_b W_ab instead of eq. (2.7)
 
+  // The time integrator: the paper's Euler step or the second-order midpoint rule (solver.cpp).
+  Integrator integrator = Integrator::Euler;
   double dt = 0.0;                // fixed time step; 0 picks it from the stability limits each step
   double velocity_scale = 0.0;    // expected |U|max (lid speed, ...), used by the CFL limit
   double cfl_coefficient = 0.25;  // dt <= 0.25 h / |U|max

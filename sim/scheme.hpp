@@ -1,4 +1,4 @@
-// The pressure schemes, equations of state and particle regularisers by name: the one table of
+// The pressure schemes, equations of state, particle regularisers and time integrators by name: the one table of
 // each that the solver, the case schema, the scene builder and `sph sweep` read.
 #pragma once
 
@@ -25,6 +25,12 @@ enum class Shifting {
   Fickian,  // Fickian shifting down the gradient of the particle concentration (Lind et al. 2012)
 };
 
+// The time integrator of the step (docs/design.md section 2).
+enum class Integrator {
+  Euler,     // the paper's first-order step, eqs. (4.1)-(4.2)
+  Midpoint,  // explicit midpoint rule, second order: two stages, each a full projection step
+};
+
 // One entry of a name table.
 template <class E>
 struct Named {
@@ -44,6 +50,10 @@ inline constexpr std::array<Named<Eos>, 2> kEosNames{{
 inline constexpr std::array<Named<Shifting>, 2> kShiftingNames{{
     {Shifting::None, "none"},
     {Shifting::Fickian, "fickian"},
+}};
+inline constexpr std::array<Named<Integrator>, 2> kIntegratorNames{{
+    {Integrator::Euler, "euler"},
+    {Integrator::Midpoint, "midpoint"},
 }};
 
 // The name of `value` in `table` ("?" if it has none).
@@ -71,12 +81,16 @@ std::vector<std::string> names_of(const std::array<Named<E>, N>& table) {
 inline const char* to_string(Scheme s) { return name_in(kSchemeNames, s); }
 inline const char* to_string(Eos e) { return name_in(kEosNames, e); }
 inline const char* to_string(Shifting s) { return name_in(kShiftingNames, s); }
+inline const char* to_string(Integrator i) { return name_in(kIntegratorNames, i); }
 inline std::optional<Scheme> parse_scheme(std::string_view name) {
   return parse_name(kSchemeNames, name);
 }
 inline std::optional<Eos> parse_eos(std::string_view name) { return parse_name(kEosNames, name); }
 inline std::optional<Shifting> parse_shifting(std::string_view name) {
   return parse_name(kShiftingNames, name);
+}
+inline std::optional<Integrator> parse_integrator(std::string_view name) {
+  return parse_name(kIntegratorNames, name);
 }
 
 }  // namespace sph

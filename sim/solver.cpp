@@ -39,6 +39,12 @@ void check_input(const SolverParams<D>& params, const Particles<D>& ps) {
   for (const auto& ph : params.phases)
     if (!(ph.rho0 > 0) || !(ph.nu >= 0))
       throw std::invalid_argument("every fluid needs a density > 0 and a viscosity >= 0");
+  bool open = false;
+  for (const auto& axis : params.sides)
+    for (const auto& side : axis)
+      open = open || side.kind == SideKind::Inlet || side.kind == SideKind::Outlet;
+  if (open && params.integrator != Integrator::Euler)
+    throw std::invalid_argument("the midpoint integrator does not support inlet and outlet sides");
 }
 
 }  // namespace
@@ -91,7 +97,7 @@ SchemeContext<D> Solver<D>::scheme_context() {
   return SchemeContext<D>{params_, kernel_, ps_, nb_, open_, timings_, time_, step_, bodies_};
 }
 
-// One step of eq. (4.2), first-order Euler (eq. 4.1):
+// One step of eq. (4.2), first-order Euler (eq. 4.1), or with the midpoint rule (midpoint_stages):
 //   U* = U^n + dt (g - sum_b F_ab)                      forces at r^n, predictor
 //   U^{n+1} = U* - grad psi                             projection (3.4), incompressible schemes
 //   r~ = r^n + dt U^{n+1}                               move
@@ -112,10 +118,14 @@ void Solver<D>::step(double dt) {
   // treat the surface particles apart. The solid bodies' boundary particles are in the
   // neighbourhood with the fields extrapolated from the fluid (update_bodies), so the forces below
   // include theirs on the fluid.
-  compute_accelerations();
-  predict_velocities(dt);
-  scheme_->correct_velocity(dt);
-  move_particles(dt);
+  if (params_.integrator == Integrator::Midpoint) {
+    midpoint_stages(dt);
+  } else {
+    compute_accelerations();
+    predict_velocities(dt);
+    scheme_->correct_velocity(dt);
+    move_particles(dt, ps_.u);
+  }
   scheme_->correct_positions();
   wall_reflections_ += reflect_at_walls(ps_, params_);
   if (!bodies_.empty()) check_bodies(step_ + 1, time_ + dt);
@@ -185,14 +195,48 @@ void Solver<D>::predict_velocities(double dt) {
 }
 
 template <int D>
-void Solver<D>::move_particles(double dt) {
+void Solver<D>::move_particles(double dt, const std::vector<Vec<D>>& u) {
   const std::size_t n = ps_.size();
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-  for (std::size_t a = 0; a < n; ++a) ps_.r[a] += dt * ps_.u[a];
+  for (std::size_t a = 0; a < n; ++a) ps_.r[a] += dt * u[a];
   wrap_periodic(ps_.r, params_);
   // The bodies move with the fluid: the density correction sees them at the step's end.
   if (!bodies_.empty()) bodies_.place(time_ + dt);
   nb_.invalidate();
+}
+
+// The explicit midpoint rule (second order in dt), each stage a full projection step at the
+// positions of its start:
+//   U^{n+1/2} = P(r^n) [U^n + (dt/2) a(r^n, U^n)],          r^{n+1/2} = r^n + (dt/2) U^{n+1/2}
+//   U^{n+1}   = P(r^{n+1/2}) [U^n + dt a(r^{n+1/2}, U^{n+1/2})], r~ = r^n + dt U^{n+1/2}
+// with a the accelerations of eq. (2.9) (and the body force at the stage's time) and P the
+// scheme's velocity correction (the projection 3.4; none for wcsph, whose pressure comes from the
+// density at the stage's positions). step() then applies the density correction (3.12) once, to r~.
+template <int D>
+void Solver<D>::midpoint_stages(double dt) {
+  const double t0 = time_;
+  r_start_ = ps_.r;
+  u_start_ = ps_.u;
+  compute_accelerations();
+  predict_velocities(0.5 * dt);
+  scheme_->correct_velocity(0.5 * dt);
+  midpoint_start_rms_ = scheme_->step_start_mesh_density_rms();
+  u_half_ = ps_.u;
+  move_particles(0.5 * dt, u_half_);
+  // The state at r^{n+1/2}, t + dt/2: neighbourhood, density, pressure (wcsph), the bodies.
+  time_ = t0 + 0.5 * dt;
+  nb_.build(ps_);
+  compute_density();
+  detect_free_surface();
+  compute_pressure();
+  update_bodies();
+  compute_accelerations();
+  ps_.u = u_start_;
+  predict_velocities(dt);
+  scheme_->correct_velocity(dt);
+  time_ = t0;
+  ps_.r = r_start_;
+  move_particles(dt, u_half_);
 }
 
 template <int D>
@@ -314,6 +358,8 @@ void Solver<D>::reorder_by_cell() {
 
 template <int D>
 double Solver<D>::step_start_mesh_density_rms() const {
+  // The midpoint rule's second projection starts from r^{n+1/2}: the first one's is the step's.
+  if (params_.integrator == Integrator::Midpoint) return midpoint_start_rms_;
   return scheme_->step_start_mesh_density_rms();
 }
 

@@ -1,4 +1,5 @@
-// The particle solver: one first-order Euler step of the paper's algorithm (section 4.1, eq. 4.2)
+// The particle solver: one first-order Euler step of the paper's algorithm (section 4.1, eq. 4.2),
+// or a second-order midpoint step of two such stages,
 // for the weakly compressible scheme and the two incompressible ones. The solver holds the state
 // and calls its parts: the neighbourhood (neighbourhood.hpp), the SPH sums (sph_sums.hpp), the
 // pressure scheme (pressure_scheme.hpp), the open boundaries (open_boundaries.hpp), the walls
@@ -124,7 +125,9 @@ class Solver {
   // The parts of a step (eq. 4.2), in the order step() calls them.
   void compute_accelerations();        // dU/dt at r^n, eq. (2.9), with the body force
   void predict_velocities(double dt);  // U* = U^n + dt dU/dt, eq. (4.1)
-  void move_particles(double dt);      // r~ = r^n + dt U^{n+1}
+  void move_particles(double dt, const std::vector<Vec<D>>& u);  // r~ = r^n + dt u
+  // time.integrator = "midpoint": the two stages up to r~ (before the density correction).
+  void midpoint_stages(double dt);
   void regularise(double dt);          // particle shifting (particle_shifting.hpp)
   // The state at the new positions: neighbourhood, density (2.7), pressure, diagnostics.
   void evaluate_state();
@@ -163,6 +166,10 @@ class Solver {
   mutable bool disorder_current_ = false;
 
   std::vector<Vec<D>> acc_;
+  // The midpoint rule's r^n, U^n and U^{n+1/2} (work arrays, not state), and the mesh density rms
+  // of its first stage (the state the step started from).
+  std::vector<Vec<D>> r_start_, u_start_, u_half_;
+  double midpoint_start_rms_ = 0.0;
   std::vector<double> sum_;
 
   OpenBoundaries<D> open_;

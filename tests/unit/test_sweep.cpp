@@ -118,6 +118,37 @@ TEST(SweepExpansion, RefusesSpacingsAndResolutionsTogether) {
   EXPECT_THROW(expand_sweep(same, cavity()), std::invalid_argument);
 }
 
+TEST(SweepExpansion, VaryGivesEveryCombinationOfTheKeysValuesInnermost) {
+  SweepOptions o;
+  o.dt_factors = {1, 2};
+  o.vary = {parse_vary("time.integrator=euler,midpoint"), parse_vary("scheme.eta2_factor = 0.01")};
+  const auto pts = expand_sweep(o, cavity());
+  ASSERT_EQ(pts.size(), 4u);
+  EXPECT_EQ(pts[0].name, "projection-density_n80_dt1_integrator-euler_eta2_factor-0.01");
+  EXPECT_EQ(pts[1].name, "projection-density_n80_dt1_integrator-midpoint_eta2_factor-0.01");
+  EXPECT_EQ(pts[3].name, "projection-density_n80_dt2_integrator-midpoint_eta2_factor-0.01");
+  // The varied keys come last, after the dt factor's coefficients: a varied time.cfl wins.
+  EXPECT_EQ(pts[1].overrides[pts[1].overrides.size() - 2], "time.integrator=midpoint");
+  EXPECT_EQ(pts[1].overrides.back(), "scheme.eta2_factor=0.01");
+  EXPECT_EQ(varied_text(pts[1]), "time.integrator=midpoint scheme.eta2_factor=0.01");
+  SweepOptions cfl;
+  cfl.dt_factors = {2};
+  cfl.vary = {parse_vary("time.cfl=0.5")};
+  const auto c = expand_sweep(cfl, cavity());
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0].overrides.back(), "time.cfl=0.5");
+  EXPECT_EQ(c[0].name, "projection-density_n80_dt2_cfl-0.5");
+}
+
+TEST(SweepExpansion, VaryRefusesWhatMakesNoList) {
+  for (const char* bad : {"time.integrator", "=euler", "time.integrator=", "time.cfl=0.5,,1",
+                          "time.cfl=0.5,0.5"})
+    EXPECT_THROW(parse_vary(bad), std::invalid_argument) << bad;
+  SweepOptions o;
+  o.vary = {parse_vary("time.cfl=0.5"), parse_vary("time.cfl=0.25")};
+  EXPECT_THROW(expand_sweep(o, cavity()), std::invalid_argument);
+}
+
 std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
   std::vector<std::vector<std::string>> rows;
   std::istringstream in(text);
@@ -186,6 +217,7 @@ TEST(SweepTable, OneRowPerRunWithTheUnionOfFigures) {
   EXPECT_EQ(t[2][col("dt_factor")], "8");
   EXPECT_EQ(t[2][col("wall_seconds")], "");  // NaN: not measured
   EXPECT_EQ(t[2][col("u_rms_error")], "");
+  EXPECT_EQ(t[1][col("varied")], "");  // no --vary
   EXPECT_EQ(default_sweep_figures(rows), (std::vector<std::string>{"u_rms_error", "v_rms_error"}));
   rows[1].figures["v_rms_error_reference"] = 0.002;  // the cavity's error against Marchi et al.
   EXPECT_EQ(default_sweep_figures(rows),

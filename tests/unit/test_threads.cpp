@@ -33,9 +33,10 @@ Particles<2> steps_with_threads(int threads, const SolverParams<2>& p, Particles
   return s.particles();
 }
 
-Particles<2> run(int threads, Scheme scheme) {
+Particles<2> run(int threads, Scheme scheme, Integrator integrator = Integrator::Euler) {
   const int n = 72;  // 5184 particles: above the threshold where loops go parallel
   SolverParams<2> p;
+  p.integrator = integrator;
   p.h = 1.6 / n;
   p.nu = 0.01;
   p.scheme = scheme;
@@ -73,6 +74,12 @@ TEST(Threads, ProjectionDensityIsBitIdenticalForOneAndTwoThreads) {
   EXPECT_TRUE(same_bits(run(1, Scheme::ProjectionDensity), run(2, Scheme::ProjectionDensity)));
 }
 
+TEST(Threads, MidpointIntegratorIsBitIdenticalForOneAndTwoThreads) {
+  for (Scheme scheme : {Scheme::ProjectionDensity, Scheme::Wcsph})
+    EXPECT_TRUE(same_bits(run(1, scheme, Integrator::Midpoint), run(2, scheme, Integrator::Midpoint)))
+        << to_string(scheme);
+}
+
 TEST(Threads, WcsphIsBitIdenticalForOneAndThreeThreads) {
   EXPECT_TRUE(same_bits(run(1, Scheme::Wcsph), run(3, Scheme::Wcsph)));
 }
@@ -87,9 +94,11 @@ TEST(Threads, FreeSurfaceIsBitIdenticalForOneAndTwoThreads) {
 
 // A moving, rotating solid body (sim/bodies.hpp): its boundary particles' extrapolation and forces
 // run in the same pair loop.
-std::pair<Particles<2>, Vec<2>> run_with_body(int threads, Scheme scheme) {
+std::pair<Particles<2>, Vec<2>> run_with_body(int threads, Scheme scheme,
+                                              Integrator integrator = Integrator::Euler) {
   const int n = 72;
   SolverParams<2> p;
+  p.integrator = integrator;
   p.h = 1.6 / n;
   p.spacing = 1.0 / n;
   p.nu = 0.01;
@@ -122,6 +131,13 @@ TEST(Threads, MovingBodyIsBitIdenticalForOneAndTwoThreads) {
     EXPECT_TRUE(same_bits(a, b)) << to_string(scheme);
     EXPECT_EQ(std::memcmp(fa.data(), fb.data(), sizeof(double) * 2), 0) << to_string(scheme);
   }
+}
+
+TEST(Threads, MovingBodyWithTheMidpointIntegratorIsBitIdenticalForOneAndTwoThreads) {
+  const auto [a, fa] = run_with_body(1, Scheme::ProjectionDensity, Integrator::Midpoint);
+  const auto [b, fb] = run_with_body(2, Scheme::ProjectionDensity, Integrator::Midpoint);
+  EXPECT_TRUE(same_bits(a, b));
+  EXPECT_EQ(std::memcmp(fa.data(), fb.data(), sizeof(double) * 2), 0);
 }
 
 }  // namespace
