@@ -12,6 +12,7 @@
 
 #include <fmt/format.h>
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <atomic>
 #include <chrono>
@@ -130,7 +131,7 @@ std::string table(const std::vector<std::string>& head,
 std::string result_table(const std::vector<SweepRow>& rows, const std::vector<std::string>& figs,
                          bool markdown) {
   std::vector<std::string> head{"run",   "particles", "dt factor", "dt",
-                                "steps", "wall (s)",  "status"};
+                                "steps", "wall (s)",  "CPU (s)",   "status"};
   for (const auto& f : figs) head.push_back(f);
   std::vector<std::vector<std::string>> body;
   for (const auto& r : rows) {
@@ -141,6 +142,7 @@ std::string result_table(const std::vector<SweepRow>& rows, const std::vector<st
         fmt_num(r.dt, 3),
         std::to_string(r.steps),
         fmt_num(r.wall_seconds, 3),
+        fmt_num(r.cpu_seconds, 3),
         r.status == "blow-up"
             ? fmt::format("blow-up at step {} (t = {})", r.blowup_step, fmt_num(r.blowup_time, 4))
             : r.status};
@@ -308,6 +310,14 @@ void print_finished(const SweepRow& r, std::size_t done, std::size_t runs, doubl
   std::fflush(stdout);
 }
 
+// User + system CPU seconds of the process so far (all threads).
+double process_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  auto sec = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * t.tv_usec; };
+  return sec(u.ru_utime) + sec(u.ru_stime);
+}
+
 // Makes the runs, `jobs` at a time with `threads` OpenMP threads each, rewriting sweep.csv after
 // each; true when interrupted (by the signals that the caller's InterruptHandlers catch).
 bool make_runs(const SweepOptions& o, const fs::path& out, int jobs, int threads, SweepPlan& plan) {
@@ -341,10 +351,13 @@ bool make_runs(const SweepOptions& o, const fs::path& out, int jobs, int threads
         continue;
       }
       const auto t0 = Clock::now();
+      const double cpu0 = process_cpu_seconds();
       const int code = run_point(o, r, dir);
       const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+      const double cpu = process_cpu_seconds() - cpu0;
       std::lock_guard<std::mutex> lock(mu);
       r.wall_seconds = wall;
+      if (jobs == 1) r.cpu_seconds = cpu;  // with several runs at once the process time mixes them
       collect(r, dir, code);
       if (code == kInterrupted) stop = true;
       ++done;
@@ -398,6 +411,14 @@ std::vector<fs::path> sweep_charts(const SweepOptions& o, const std::vector<Swee
         ok, by_factor && by_resolution, false,
         [&](const SweepRow& r) { return lg10(r.wall_seconds); }, fy);
     if (!c.series.empty()) draw(c, out / fmt::format("error_vs_wall_{}.png", f), backend, charts);
+    render::ChartSpec cpu = c;
+    cpu.title = fmt::format("{}: {} against CPU time", case_name, f);
+    cpu.x_label = "log10(CPU time / s)";
+    cpu.series = series_by_group(
+        ok, by_factor && by_resolution, false,
+        [&](const SweepRow& r) { return lg10(r.cpu_seconds); }, fy);
+    if (!cpu.series.empty())
+      draw(cpu, out / fmt::format("error_vs_cpu_{}.png", f), backend, charts);
     if (by_factor) {
       render::ChartSpec d;
       d.title = fmt::format("{}: {} of the stable runs against the dt factor", case_name, f);

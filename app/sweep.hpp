@@ -59,8 +59,8 @@ struct SweepCaseInfo {
 struct SweepPoint {
   std::string scheme;
   double spacing = 0;
-  long resolution = 0;                 // round(extent / spacing)
-  std::optional<double> dt_factor;     // none: the case's own time step
+  long resolution = 0;              // round(extent / spacing)
+  std::optional<double> dt_factor;  // none: the case's own time step
   // The --vary values of this run (key, value), in the order of the --vary options.
   std::vector<std::pair<std::string, std::string>> varied;
   std::string name;                    // sub-folder, e.g. "wcsph_n40_dt2"
@@ -75,6 +75,9 @@ struct SweepRow {
   long steps = 0;
   double particle_steps = 0;
   double wall_seconds = std::numeric_limits<double>::quiet_NaN();
+  // CPU seconds of the run (user + system, all its threads), measured when the sweep makes one
+  // run at a time (--jobs 1); on a loaded machine the fair measure of cost.
+  double cpu_seconds = std::numeric_limits<double>::quiet_NaN();
   std::string status = "not-run";  // ok | blow-up | error | interrupted | not-run
   int exit_code = -1;
   double end_time = std::numeric_limits<double>::quiet_NaN();
@@ -248,46 +251,47 @@ inline std::vector<SweepPoint> expand_sweep(const SweepOptions& o, const SweepCa
     for (double dx : spacings)
       for (const auto& f : factors)
         for (const auto& varied : combinations) {
-        SweepPoint p;
-        p.scheme = scheme;
-        p.spacing = dx;
-        p.resolution = std::lround(c.extent / dx);
-        p.dt_factor = f;
-        p.varied = varied;
-        const bool whole = std::abs(c.extent / dx - static_cast<double>(p.resolution)) <
-                           1e-6 * static_cast<double>(std::max(1L, p.resolution));
-        p.name = scheme + "_" +
-                 (whole ? "n" + std::to_string(p.resolution) : "dx" + sweep_number(dx)) + "_" +
-                 (f ? "dt" + sweep_number(*f) : std::string("dtcase"));
-        for (const auto& [key, value] : varied) p.name += "_" + vary_name(key, value);
-        if (!names.insert(p.name).second)
-          throw std::invalid_argument("two runs of the sweep would share the folder '" + p.name +
-                                      "' (spacings too close?)");
-        // The sweep writes no particle files unless asked to (--set output.vtu=true wins).
-        p.overrides.push_back("output.vtu=false");
-        for (const auto& s : o.overrides) p.overrides.push_back(s);
-        p.overrides.push_back("scheme.name=" + scheme);
-        if (spacing_given) p.overrides.push_back("particles.spacing=" + sweep_number(dx));
-        if (f) {
-          p.overrides.push_back("time.dt=0");
-          p.overrides.push_back("time.cfl=" + sweep_number(*f * c.cfl));
-          p.overrides.push_back("time.viscous=" + sweep_number(*f * c.viscous));
-          p.overrides.push_back("time.sound=" + sweep_number(*f * c.sound));
-          p.overrides.push_back("time.body_force=" + sweep_number(*f * c.body_force));
+          SweepPoint p;
+          p.scheme = scheme;
+          p.spacing = dx;
+          p.resolution = std::lround(c.extent / dx);
+          p.dt_factor = f;
+          p.varied = varied;
+          const bool whole = std::abs(c.extent / dx - static_cast<double>(p.resolution)) <
+                             1e-6 * static_cast<double>(std::max(1L, p.resolution));
+          p.name = scheme + "_" +
+                   (whole ? "n" + std::to_string(p.resolution) : "dx" + sweep_number(dx)) + "_" +
+                   (f ? "dt" + sweep_number(*f) : std::string("dtcase"));
+          for (const auto& [key, value] : varied) p.name += "_" + vary_name(key, value);
+          if (!names.insert(p.name).second)
+            throw std::invalid_argument("two runs of the sweep would share the folder '" + p.name +
+                                        "' (spacings too close?)");
+          // The sweep writes no particle files unless asked to (--set output.vtu=true wins).
+          p.overrides.push_back("output.vtu=false");
+          for (const auto& s : o.overrides) p.overrides.push_back(s);
+          p.overrides.push_back("scheme.name=" + scheme);
+          if (spacing_given) p.overrides.push_back("particles.spacing=" + sweep_number(dx));
+          if (f) {
+            p.overrides.push_back("time.dt=0");
+            p.overrides.push_back("time.cfl=" + sweep_number(*f * c.cfl));
+            p.overrides.push_back("time.viscous=" + sweep_number(*f * c.viscous));
+            p.overrides.push_back("time.sound=" + sweep_number(*f * c.sound));
+            p.overrides.push_back("time.body_force=" + sweep_number(*f * c.body_force));
+          }
+          // The varied keys last: a --vary of a time.* coefficient wins over the dt factor's.
+          for (const auto& [key, value] : varied) p.overrides.push_back(key + "=" + value);
+          out.push_back(std::move(p));
         }
-        // The varied keys last: a --vary of a time.* coefficient wins over the dt factor's.
-        for (const auto& [key, value] : varied) p.overrides.push_back(key + "=" + value);
-        out.push_back(std::move(p));
-      }
   return out;
 }
 
 // The fixed columns of sweep.csv, then the union of the rows' figures of merit (sorted).
 inline std::vector<std::string> sweep_columns(const std::vector<SweepRow>& rows) {
   std::vector<std::string> cols{
-      "run",       "scheme",   "spacing",        "resolution",   "particles",  "dt_factor",
-      "dt",        "steps",    "particle_steps", "wall_seconds", "status",     "stable",
-      "exit_code", "end_time", "time_reached",   "blowup_step",  "blowup_time", "varied"};
+      "run",         "scheme",      "spacing",   "resolution",     "particles",
+      "dt_factor",   "dt",          "steps",     "particle_steps", "wall_seconds",
+      "status",      "stable",      "exit_code", "end_time",       "time_reached",
+      "blowup_step", "blowup_time", "varied",    "cpu_seconds"};
   std::set<std::string> figs;
   for (const auto& r : rows)
     for (const auto& [k, v] : r.figures) figs.insert(k);
@@ -329,7 +333,8 @@ inline std::string sweep_csv(const std::vector<SweepRow>& rows) {
         num(r.time_reached),
         r.blowup_step >= 0 ? std::to_string(r.blowup_step) : std::string(),
         num(r.blowup_time),
-        varied_text(r.point)};
+        varied_text(r.point),
+        num(r.cpu_seconds)};
     for (std::size_t i = cells.size(); i < cols.size(); ++i) {
       const auto it = r.figures.find(cols[i]);
       cells.push_back(it == r.figures.end() ? std::string() : num(it->second));

@@ -1,5 +1,5 @@
-// The pressure schemes, equations of state, particle regularisers and time integrators by name: the one table of
-// each that the solver, the case schema, the scene builder and `sph sweep` read.
+// The pressure schemes, equations of state, particle regularisers and time integrators by name: the
+// one table of each that the solver, the case schema, the scene builder and `sph sweep` read.
 #pragma once
 
 #include <array>

@@ -128,7 +128,7 @@ class Solver {
   void move_particles(double dt, const std::vector<Vec<D>>& u);  // r~ = r^n + dt u
   // time.integrator = "midpoint": the two stages up to r~ (before the density correction).
   void midpoint_stages(double dt);
-  void regularise(double dt);          // particle shifting (particle_shifting.hpp)
+  void regularise(double dt);  // particle shifting (particle_shifting.hpp)
   // The state at the new positions: neighbourhood, density (2.7), pressure, diagnostics.
   void evaluate_state();
   void compute_density();

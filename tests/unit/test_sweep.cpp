@@ -124,9 +124,9 @@ TEST(SweepExpansion, VaryGivesEveryCombinationOfTheKeysValuesInnermost) {
   o.vary = {parse_vary("time.integrator=euler,midpoint"), parse_vary("scheme.eta2_factor = 0.01")};
   const auto pts = expand_sweep(o, cavity());
   ASSERT_EQ(pts.size(), 4u);
-  EXPECT_EQ(pts[0].name, "projection-density_n80_dt1_integrator-euler_eta2_factor-0.01");
-  EXPECT_EQ(pts[1].name, "projection-density_n80_dt1_integrator-midpoint_eta2_factor-0.01");
-  EXPECT_EQ(pts[3].name, "projection-density_n80_dt2_integrator-midpoint_eta2_factor-0.01");
+  EXPECT_EQ(pts[0].name, "projection-density_n80_dt1_integrator-euler_eta2-factor-0.01");
+  EXPECT_EQ(pts[1].name, "projection-density_n80_dt1_integrator-midpoint_eta2-factor-0.01");
+  EXPECT_EQ(pts[3].name, "projection-density_n80_dt2_integrator-midpoint_eta2-factor-0.01");
   // The varied keys come last, after the dt factor's coefficients: a varied time.cfl wins.
   EXPECT_EQ(pts[1].overrides[pts[1].overrides.size() - 2], "time.integrator=midpoint");
   EXPECT_EQ(pts[1].overrides.back(), "scheme.eta2_factor=0.01");
@@ -141,8 +141,8 @@ TEST(SweepExpansion, VaryGivesEveryCombinationOfTheKeysValuesInnermost) {
 }
 
 TEST(SweepExpansion, VaryRefusesWhatMakesNoList) {
-  for (const char* bad : {"time.integrator", "=euler", "time.integrator=", "time.cfl=0.5,,1",
-                          "time.cfl=0.5,0.5"})
+  for (const char* bad :
+       {"time.integrator", "=euler", "time.integrator=", "time.cfl=0.5,,1", "time.cfl=0.5,0.5"})
     EXPECT_THROW(parse_vary(bad), std::invalid_argument) << bad;
   SweepOptions o;
   o.vary = {parse_vary("time.cfl=0.5"), parse_vary("time.cfl=0.25")};

@@ -76,7 +76,8 @@ TEST(Threads, ProjectionDensityIsBitIdenticalForOneAndTwoThreads) {
 
 TEST(Threads, MidpointIntegratorIsBitIdenticalForOneAndTwoThreads) {
   for (Scheme scheme : {Scheme::ProjectionDensity, Scheme::Wcsph})
-    EXPECT_TRUE(same_bits(run(1, scheme, Integrator::Midpoint), run(2, scheme, Integrator::Midpoint)))
+    EXPECT_TRUE(
+        same_bits(run(1, scheme, Integrator::Midpoint), run(2, scheme, Integrator::Midpoint)))
         << to_string(scheme);
 }
 

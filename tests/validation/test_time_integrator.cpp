@@ -1,10 +1,16 @@
-// The order in time of the integrators (time.integrator) on the Taylor-Green vortex
-// (cases/taylor-green.toml) at a fixed spatial resolution: the velocities at t = T of runs with
-// fixed steps dt, dt/2, dt/4 (the same particles, compared by id); the differences between
-// successive runs fall as dt^p, p the observed order of the step. The spatial error is the same in
-// all three runs and drops out. Without the particle shifting, which is a first-order step of its
-// own after the corrections. The midpoint rule restarts bit for bit (the Euler step's restart tests
-// are in test_restart.cpp).
+// The order in time of the integrators (time.integrator) at a fixed spatial resolution: the
+// velocities at t = T of runs with fixed steps dt, dt/2, dt/4 (the same particles, compared by
+// id); the differences between successive runs fall as dt^p, p the observed order of the step. The
+// spatial error is the same in all three runs and drops out. The midpoint rule restarts bit for bit
+// (the Euler step's restart tests are in test_restart.cpp) and is refused with open boundaries.
+//
+// The order is measured with wcsph on the Taylor-Green vortex (cases/taylor-green.toml, no
+// shifting): measured when the test was written, midpoint 1.99, Euler 1.01. With the projection
+// schemes the differences stop falling as dt^2 (bench/results/history-cavity.md: the discrete
+// projection leaves a part of each step's divergence, a first-order term in dt, and at a mesh
+// finer than dx a per-projection error that grows with the number of steps), so there the test
+// asks for a smaller difference than Euler's at the same steps (start-up Poiseuille flow,
+// projection-density: 5.3e-5 against 3.2e-4 measured).
 #include "io/checkpoint.hpp"
 #include "run_case.hpp"
 
@@ -19,33 +25,25 @@
 namespace sph::testing {
 namespace {
 
-// 20 x 20 particles, the case's mesh of 1.5 dx, to t = 0.25 (the amplitude decays by 18 %).
-const std::vector<std::string> kCoarse = {"particles.spacing=0.05", "scheme.aux_spacing=0.075",
-                                          "scheme.shifting=none", "time.end=0.25",
-                                          "output.interval=0.125", "output.vtu=false",
-                                          "analysis.charts=false"};
+using Velocities = std::map<long, std::array<double, 2>>;
 
-// The velocities at the end of a run with the fixed step dt, by particle id.
-std::map<long, std::array<double, 2>> final_velocities(const std::string& integrator, double dt) {
-  const auto out = fresh_dir("time-order-" + integrator + "-" + std::to_string(dt));
-  auto args = kCoarse;
+// The velocities at the end of a run of `case_file` with the fixed step dt, by particle id.
+Velocities final_velocities(const std::string& case_file, std::vector<std::string> args,
+                            const std::string& integrator, double dt) {
+  const auto out = fresh_dir(fmt::format("time-order-{}-{}-{:.17g}", case_file, integrator, dt));
   args.push_back("time.integrator=" + integrator);
   args.push_back(fmt::format("time.dt={:.17g}", dt));
-  if (const char* e = std::getenv("TO_END")) args.push_back(std::string("time.end=") + e);
-  if (const char* e = std::getenv("TO_SHIFT")) args.push_back(std::string("scheme.shifting=") + e);
-  if (const char* e = std::getenv("TO_SCHEME")) args.push_back(std::string("scheme.name=") + e);
-  if (const char* e = std::getenv("TO_SET")) args.push_back(e);
-  if (const char* e = std::getenv("TO_N")) args.push_back(std::string("particles.spacing=") + e);
-  EXPECT_EQ(run_case("taylor-green.toml", out, args), 0);
+  args.push_back("output.vtu=false");
+  args.push_back("analysis.charts=false");
+  EXPECT_EQ(run_case(case_file, out, args), 0);
   const auto c = io::read_checkpoint(out / "checkpoint.h5");
-  std::map<long, std::array<double, 2>> u;
+  Velocities u;
   for (std::size_t a = 0; a < c.size(); ++a)
     u[static_cast<long>(c.id[a])] = {c.u[2 * a], c.u[2 * a + 1]};
   return u;
 }
 
-double rms_difference(const std::map<long, std::array<double, 2>>& a,
-                      const std::map<long, std::array<double, 2>>& b) {
+double rms_difference(const Velocities& a, const Velocities& b) {
   EXPECT_EQ(a.size(), b.size());
   double sum = 0;
   for (const auto& [id, ua] : a) {
@@ -55,33 +53,54 @@ double rms_difference(const std::map<long, std::array<double, 2>>& a,
   return std::sqrt(sum / static_cast<double>(std::max<std::size_t>(a.size(), 1)));
 }
 
-// log2 of the ratio of the successive differences for the steps dt, dt/2, dt/4 (powers of two, so
-// that the steps land exactly on the outputs and the end).
-double observed_order(const std::string& integrator, double dt) {
-  const auto u1 = final_velocities(integrator, dt);
-  const auto u2 = final_velocities(integrator, dt / 2);
-  const auto u4 = final_velocities(integrator, dt / 4);
+// The differences |u(dt) - u(dt/2)| and |u(dt/2) - u(dt/4)| (steps of powers of two, so that they
+// land exactly on the outputs and the end).
+std::pair<double, double> differences(const std::string& case_file,
+                                      const std::vector<std::string>& args,
+                                      const std::string& integrator, double dt) {
+  const auto u1 = final_velocities(case_file, args, integrator, dt);
+  const auto u2 = final_velocities(case_file, args, integrator, dt / 2);
+  const auto u4 = final_velocities(case_file, args, integrator, dt / 4);
   const double e1 = rms_difference(u1, u2), e2 = rms_difference(u2, u4);
   ::testing::Test::RecordProperty(integrator + "_difference_dt", std::to_string(e1));
   ::testing::Test::RecordProperty(integrator + "_difference_dt_half", std::to_string(e2));
   EXPECT_GT(e2, 0.0);
-  fprintf(stderr, "ORDER %s dt %g e1 %g e2 %g p %g\n", integrator.c_str(), dt, e1, e2, std::log2(e1/e2));
-  return std::log2(e1 / e2);
+  return {e1, e2};
 }
 
-// Steps 1/64, 1/128, 1/256 (the case's cfl limit at 20 x 20 is 1/123).
+// Taylor-Green at 20 x 20, wcsph (c = 10), to t = 1/8 with the steps 1/512, 1/1024, 1/2048 (the
+// sound limit is 1/615).
+const std::vector<std::string> kTaylorGreen = {"particles.spacing=0.05", "scheme.name=wcsph",
+                                               "scheme.shifting=none", "time.end=0.125",
+                                               "output.interval=0.0625"};
+
+double taylor_green_order(const std::string& integrator) {
+  const auto [e1, e2] = differences("taylor-green.toml", kTaylorGreen, integrator, 1.0 / 512);
+  const double p = std::log2(e1 / e2);
+  ::testing::Test::RecordProperty(integrator + "_order", std::to_string(p));
+  return p;
+}
+
 TEST(TimeIntegrator, MidpointIsSecondOrderInTime) {
-  const double p = observed_order("midpoint", std::getenv("TO_DT") ? std::atof(std::getenv("TO_DT")) : 1.0 / 64);
-  ::testing::Test::RecordProperty("midpoint_order", std::to_string(p));
+  const double p = taylor_green_order("midpoint");
   EXPECT_GT(p, 1.6);
   EXPECT_LT(p, 2.6);
 }
 
 TEST(TimeIntegrator, EulerIsFirstOrderInTime) {
-  const double p = observed_order("euler", std::getenv("TO_DT") ? std::atof(std::getenv("TO_DT")) : 1.0 / 64);
-  ::testing::Test::RecordProperty("euler_order", std::to_string(p));
+  const double p = taylor_green_order("euler");
   EXPECT_GT(p, 0.7);
   EXPECT_LT(p, 1.4);
+}
+
+// Start-up Poiseuille flow (cases/poiseuille.toml, 20 across) with projection-density, to
+// t = 1/8 with the steps 1/2048, 1/4096, 1/8192 (the viscous limit is 1/1894).
+TEST(TimeIntegrator, MidpointHasTheSmallerTimeErrorWithTheProjection) {
+  const std::vector<std::string> args = {"scheme.name=projection-density", "time.end=0.125",
+                                         "output.interval=0.0625"};
+  const double euler = differences("poiseuille.toml", args, "euler", 1.0 / 2048).first;
+  const double midpoint = differences("poiseuille.toml", args, "midpoint", 1.0 / 2048).first;
+  EXPECT_LT(midpoint, euler / 3);
 }
 
 template <class V>
@@ -126,8 +145,8 @@ TEST(TimeIntegrator, MidpointRestartIsBitIdentical) {
 TEST(TimeIntegrator, MidpointIsRefusedWithOpenBoundaries) {
   const auto out = fresh_dir("midpoint-inflow");
   ::testing::internal::CaptureStderr();
-  const int status = run_case("channel-inflow.toml", out,
-                              {"particles.spacing=0.05", "time.integrator=midpoint"});
+  const int status =
+      run_case("channel-inflow.toml", out, {"particles.spacing=0.05", "time.integrator=midpoint"});
   const std::string err = ::testing::internal::GetCapturedStderr();
   EXPECT_EQ(status, 2);
   EXPECT_NE(err.find("time.integrator"), std::string::npos) << err;
