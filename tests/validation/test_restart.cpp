@@ -90,6 +90,17 @@ TEST(Restart, MovingBodyIsBitIdentical) {
                       {"particles.spacing=0.02", "output.interval=0.05"}, 30);
 }
 
+TEST(Restart, MidpointIntegratorIsBitIdentical) {
+  // time.integrator = "midpoint": the half step's state is a work array, not restart state.
+  check_exact_restart("cavity-re100.toml",
+                      {"particles.spacing=0.05", "output.interval=0.05", "time.end=100",
+                       "time.integrator=midpoint"},
+                      25);
+  check_exact_restart(
+      "oscillating-cylinder.toml",
+      {"particles.spacing=0.02", "output.interval=0.05", "time.integrator=midpoint"}, 20);
+}
+
 TEST(Restart, CheckpointOfAnotherSceneOrCorruptIsRefused) {
   const auto out = fresh_dir("restart-source");
   ASSERT_EQ(run_case("cavity-re100.toml", out, {"particles.spacing=0.05", "time.max_steps=3"}), 0);

@@ -1,8 +1,8 @@
 // The order in time of the integrators (time.integrator) at a fixed spatial resolution: the
 // velocities at t = T of runs with fixed steps dt, dt/2, dt/4 (the same particles, compared by
 // id); the differences between successive runs fall as dt^p, p the observed order of the step. The
-// spatial error is the same in all three runs and drops out. The midpoint rule restarts bit for bit
-// (the Euler step's restart tests are in test_restart.cpp) and is refused with open boundaries.
+// spatial error is the same in all three runs and drops out. The midpoint rule is refused with open
+// boundaries (its restart tests are in test_restart.cpp).
 //
 // The order is measured with wcsph on the Taylor-Green vortex (cases/taylor-green.toml, no
 // shifting): measured when the test was written, midpoint 1.99, Euler 1.01. With the projection
@@ -17,7 +17,6 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <cstring>
 #include <map>
 #include <string>
 #include <vector>
@@ -101,45 +100,6 @@ TEST(TimeIntegrator, MidpointHasTheSmallerTimeErrorWithTheProjection) {
   const double euler = differences("poiseuille.toml", args, "euler", 1.0 / 2048).first;
   const double midpoint = differences("poiseuille.toml", args, "midpoint", 1.0 / 2048).first;
   EXPECT_LT(midpoint, euler / 3);
-}
-
-template <class V>
-bool same_bits(const V& a, const V& b) {
-  return a.size() == b.size() &&
-         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0);
-}
-
-// N steps + restart from checkpoint.h5 + N steps give the particles of 2N steps straight, with
-// walls (the cavity) and with a moving body.
-void check_midpoint_restart(const std::string& case_file, std::vector<std::string> common, int n) {
-  common.push_back("time.integrator=midpoint");
-  const auto straight = fresh_dir(case_file + "-midpoint-straight");
-  const auto half = fresh_dir(case_file + "-midpoint-half");
-  auto args = [&](int steps) {
-    auto a = common;
-    a.push_back("time.max_steps=" + std::to_string(steps));
-    return a;
-  };
-  ASSERT_EQ(run_case(case_file, straight, args(2 * n)), 0);
-  ASSERT_EQ(run_case(case_file, half, args(n)), 0);
-  ASSERT_EQ(run_case(case_file, half, args(2 * n), false, half / "checkpoint.h5"), 0);
-  const auto a = io::read_checkpoint(straight / "checkpoint.h5");
-  const auto b = io::read_checkpoint(half / "checkpoint.h5");
-  EXPECT_EQ(a.step, 2 * n);
-  EXPECT_EQ(b.step, 2 * n);
-  EXPECT_EQ(a.time, b.time);
-  EXPECT_TRUE(same_bits(a.r, b.r)) << "positions";
-  EXPECT_TRUE(same_bits(a.u, b.u)) << "velocities";
-  EXPECT_TRUE(same_bits(a.rho, b.rho)) << "densities";
-  EXPECT_TRUE(same_bits(a.p, b.p)) << "pressures";
-  EXPECT_TRUE(same_bits(a.id, b.id)) << "ids";
-}
-
-TEST(TimeIntegrator, MidpointRestartIsBitIdentical) {
-  check_midpoint_restart("cavity-re100.toml",
-                         {"particles.spacing=0.05", "output.interval=0.05", "time.end=100"}, 25);
-  check_midpoint_restart("oscillating-cylinder.toml",
-                         {"particles.spacing=0.02", "output.interval=0.05"}, 20);
 }
 
 TEST(TimeIntegrator, MidpointIsRefusedWithOpenBoundaries) {
