@@ -363,7 +363,7 @@ void add_time(io::Schema& s) {
                 "Time integrator: euler (the paper's first-order step, eqs. 4.1-4.2) or midpoint "
                 "(the explicit midpoint rule, second order in dt: a half step and a full step, "
                 "each with its own forces and projection (3.4), the density correction (3.12) "
-                "once at the end; about 1.7 x the cost of a step). midpoint: not with inlet or "
+                "once at the end; about 1.6 x the cost of a step). midpoint: not with inlet or "
                 "outlet sides.",
                 names_of(kIntegratorNames)))
       .add(num("time.dt", defaults.dt, "s",
