@@ -12,8 +12,8 @@
 #               bench/results/taylor-green-regulariser-2026-12-16.md; about 2 minutes)
 #   integrator  the time integrators (time.integrator euler, midpoint) against cost: the Re = 100
 #               cavity at 40^2, 80^2 at dt factors 1, 2, and the Re = 1000 cavity at 120^2 to t = 30
-#               at time.cfl 0.5, 0.25 (and midpoint at 1.0); results in bench/results/history-cavity.md
-#               (about 45 minutes on the loaded 2-core machine)
+#               at time.cfl 1.0, 0.5 (cfl 0.25 with euler: bench/results/history-cavity.md); results
+#               in bench/results/history-cavity.md (about 40 minutes on the loaded 2-core machine)
 # Each sweep writes into OUT/<name>/ (default OUT=output/sweeps); the small files (sweep.csv,
 # sweep.md, the charts) are copied to bench/results/sweep-<name>/.
 # Environment: SWEEPS (default "poiseuille stability cavity"), OUT, SPH (the program, default
@@ -70,10 +70,7 @@ for s in $SWEEPS; do
         --vary time.integrator=euler,midpoint
       sweep integrator-re1000 cases/cavity-re1000.toml --resolutions 120 \
         --set time.end=30 --set time.steady_tolerance=0 --set output.interval=1 \
-        --vary time.cfl=0.5,0.25 --vary time.integrator=euler,midpoint
-      sweep integrator-re1000-cfl1 cases/cavity-re1000.toml --resolutions 120 \
-        --set time.end=30 --set time.steady_tolerance=0 --set output.interval=1 \
-        --vary time.cfl=1.0 --vary time.integrator=midpoint
+        --vary time.cfl=1.0,0.5 --vary time.integrator=midpoint,euler
       ;;
     *)
       echo "unknown sweep '$s' (poiseuille, cavity, cavity-marchi, stability, taylor-green," \
