@@ -13,6 +13,10 @@
 #   cavity-shifting  cases/cavity-re100.toml as shipped (h = 2 dx, mesh at dx) with and without the
 #               particle shifting: 20^2, 40^2, 80^2 to t = 20 (error against Marchi et al. against
 #               wall time) and the stability edge at 20^2 to t = 5, dt factors 0.5 to 8 (issue 14)
+#   integrator  the time integrators (time.integrator euler, midpoint) against cost: the Re = 100
+#               cavity at 40^2, 80^2 at dt factors 1, 2, and the Re = 1000 cavity at 120^2 to t = 30
+#               at time.cfl 1.0, 0.5 (cfl 0.25 with euler: bench/results/history-cavity.md); results
+#               in bench/results/history-cavity.md (about 40 minutes on the loaded 2-core machine)
 # Each sweep writes into OUT/<name>/ (default OUT=output/sweeps); the small files (sweep.csv,
 # sweep.md, the charts) are copied to bench/results/sweep-<name>/.
 # Environment: SWEEPS (default "poiseuille stability cavity"), OUT, SPH (the program, default
@@ -73,9 +77,16 @@ for s in $SWEEPS; do
           --set scheme.shifting=$shifting
       done
       ;;
+    integrator)
+      sweep integrator-re100 cases/cavity-re100.toml --resolutions 40,80 --dt-factors 1,2 \
+        --vary time.integrator=euler,midpoint
+      sweep integrator-re1000 cases/cavity-re1000.toml --resolutions 120 \
+        --set time.end=30 --set time.steady_tolerance=0 --set output.interval=1 \
+        --vary time.cfl=1.0,0.5 --vary time.integrator=midpoint,euler
+      ;;
     *)
       echo "unknown sweep '$s' (poiseuille, cavity, cavity-marchi, cavity-shifting, stability," \
-        "taylor-green)" >&2
+        "taylor-green, integrator)" >&2
       exit 2
       ;;
   esac

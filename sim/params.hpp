@@ -42,6 +42,8 @@ struct SolverParams {
   bool continuity_density = false;
   double density_diffusion = 0.1;  // delta of delta-SPH's density diffusion (continuity only)
 
+  // The time integrator: the paper's Euler step or the second-order midpoint rule (solver.cpp).
+  Integrator integrator = Integrator::Euler;
   double dt = 0.0;                // fixed time step; 0 picks it from the stability limits each step
   double velocity_scale = 0.0;    // expected |U|max (lid speed, ...), used by the CFL limit
   double cfl_coefficient = 0.25;  // dt <= 0.25 h / |U|max

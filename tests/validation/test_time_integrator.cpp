@@ -1,0 +1,116 @@
+// The order in time of the integrators (time.integrator) at a fixed spatial resolution: the
+// velocities at t = T of runs with fixed steps dt, dt/2, dt/4 (the same particles, compared by
+// id); the differences between successive runs fall as dt^p, p the observed order of the step. The
+// spatial error is the same in all three runs and drops out. The midpoint rule is refused with open
+// boundaries (its restart tests are in test_restart.cpp).
+//
+// The order is measured with wcsph on the Taylor-Green vortex (cases/taylor-green.toml, no
+// shifting): measured when the test was written, midpoint 1.99, Euler 1.01. With the projection
+// schemes the differences stop falling as dt^2 (bench/results/history-cavity.md: the discrete
+// projection leaves a part of each step's divergence, a first-order term in dt, and at a mesh
+// finer than dx a per-projection error that grows with the number of steps), so there the test
+// asks for a smaller difference than Euler's at the same steps (start-up Poiseuille flow,
+// projection-density: 5.3e-5 against 3.2e-4 measured).
+#include "io/checkpoint.hpp"
+#include "run_case.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace sph::testing {
+namespace {
+
+using Velocities = std::map<long, std::array<double, 2>>;
+
+// The velocities at the end of a run of `case_file` with the fixed step dt, by particle id.
+Velocities final_velocities(const std::string& case_file, std::vector<std::string> args,
+                            const std::string& integrator, double dt) {
+  const auto out = fresh_dir(fmt::format("time-order-{}-{}-{:.17g}", case_file, integrator, dt));
+  args.push_back("time.integrator=" + integrator);
+  args.push_back(fmt::format("time.dt={:.17g}", dt));
+  args.push_back("output.vtu=false");
+  args.push_back("analysis.charts=false");
+  EXPECT_EQ(run_case(case_file, out, args), 0);
+  const auto c = io::read_checkpoint(out / "checkpoint.h5");
+  Velocities u;
+  for (std::size_t a = 0; a < c.size(); ++a)
+    u[static_cast<long>(c.id[a])] = {c.u[2 * a], c.u[2 * a + 1]};
+  return u;
+}
+
+double rms_difference(const Velocities& a, const Velocities& b) {
+  EXPECT_EQ(a.size(), b.size());
+  double sum = 0;
+  for (const auto& [id, ua] : a) {
+    const auto& ub = b.at(id);
+    sum += (ua[0] - ub[0]) * (ua[0] - ub[0]) + (ua[1] - ub[1]) * (ua[1] - ub[1]);
+  }
+  return std::sqrt(sum / static_cast<double>(std::max<std::size_t>(a.size(), 1)));
+}
+
+// The differences |u(dt) - u(dt/2)| and |u(dt/2) - u(dt/4)| (steps of powers of two, so that they
+// land exactly on the outputs and the end).
+std::pair<double, double> differences(const std::string& case_file,
+                                      const std::vector<std::string>& args,
+                                      const std::string& integrator, double dt) {
+  const auto u1 = final_velocities(case_file, args, integrator, dt);
+  const auto u2 = final_velocities(case_file, args, integrator, dt / 2);
+  const auto u4 = final_velocities(case_file, args, integrator, dt / 4);
+  const double e1 = rms_difference(u1, u2), e2 = rms_difference(u2, u4);
+  ::testing::Test::RecordProperty(integrator + "_difference_dt", std::to_string(e1));
+  ::testing::Test::RecordProperty(integrator + "_difference_dt_half", std::to_string(e2));
+  EXPECT_GT(e2, 0.0);
+  return {e1, e2};
+}
+
+// Taylor-Green at 20 x 20, wcsph (c = 10), to t = 1/8 with the steps 1/512, 1/1024, 1/2048 (the
+// sound limit is 1/615).
+const std::vector<std::string> kTaylorGreen = {"particles.spacing=0.05", "scheme.name=wcsph",
+                                               "scheme.shifting=none", "time.end=0.125",
+                                               "output.interval=0.0625"};
+
+double taylor_green_order(const std::string& integrator) {
+  const auto [e1, e2] = differences("taylor-green.toml", kTaylorGreen, integrator, 1.0 / 512);
+  const double p = std::log2(e1 / e2);
+  ::testing::Test::RecordProperty(integrator + "_order", std::to_string(p));
+  return p;
+}
+
+TEST(TimeIntegrator, MidpointIsSecondOrderInTime) {
+  const double p = taylor_green_order("midpoint");
+  EXPECT_GT(p, 1.6);
+  EXPECT_LT(p, 2.6);
+}
+
+TEST(TimeIntegrator, EulerIsFirstOrderInTime) {
+  const double p = taylor_green_order("euler");
+  EXPECT_GT(p, 0.7);
+  EXPECT_LT(p, 1.4);
+}
+
+// Start-up Poiseuille flow (cases/poiseuille.toml, 20 across) with projection-density, to
+// t = 1/8 with the steps 1/2048, 1/4096, 1/8192 (the viscous limit is 1/1894).
+TEST(TimeIntegrator, MidpointHasTheSmallerTimeErrorWithTheProjection) {
+  const std::vector<std::string> args = {"scheme.name=projection-density", "time.end=0.125",
+                                         "output.interval=0.0625"};
+  const double euler = differences("poiseuille.toml", args, "euler", 1.0 / 2048).first;
+  const double midpoint = differences("poiseuille.toml", args, "midpoint", 1.0 / 2048).first;
+  EXPECT_LT(midpoint, euler / 3);
+}
+
+TEST(TimeIntegrator, MidpointIsRefusedWithOpenBoundaries) {
+  const auto out = fresh_dir("midpoint-inflow");
+  ::testing::internal::CaptureStderr();
+  const int status =
+      run_case("channel-inflow.toml", out, {"particles.spacing=0.05", "time.integrator=midpoint"});
+  const std::string err = ::testing::internal::GetCapturedStderr();
+  EXPECT_EQ(status, 2);
+  EXPECT_NE(err.find("time.integrator"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace sph::testing
