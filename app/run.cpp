@@ -177,9 +177,11 @@ void report_bodies(const Solver<D>& s) {
           nearest = 2 * k + side;
         }
       }
-    fmt::print("body '{}': {}, {} boundary particles, {:.4g} m from the nearest side ({}){}\n",
-               bodies[b].name, bodies[b].moving() ? "moving" : "fixed", counts[b], gap,
-               cases::kSideNames[nearest], bodies[b].free_slip ? ", free-slip" : ", no-slip");
+    static constexpr const char* shapes[] = {"circle", "rectangle", "polygon", "region"};
+    fmt::print("body '{}': {}, {}, {} boundary particles, {:.4g} m from the nearest side ({}){}\n",
+               bodies[b].name, shapes[static_cast<int>(bodies[b].shape)],
+               bodies[b].moving() ? "moving" : "fixed", counts[b], gap, cases::kSideNames[nearest],
+               bodies[b].free_slip ? ", free-slip" : ", no-slip");
   }
 }
 

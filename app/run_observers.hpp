@@ -223,11 +223,11 @@ class FrameObserver final : public RunObserver<D> {
   // The bodies at the solver's time, as the frames draw them.
   static std::vector<std::vector<std::array<double, 2>>> body_outlines(const Solver<2>& s) {
     std::vector<std::vector<std::array<double, 2>>> out;
-    for (std::size_t b = 0; b < s.params().bodies.size(); ++b) {
-      out.emplace_back();
-      for (const auto& x : body_outline(s.params().bodies[b], s.bodies().pose(b)))
-        out.back().push_back({x[0], x[1]});
-    }
+    for (std::size_t b = 0; b < s.params().bodies.size(); ++b)
+      for (const auto& loop : sph::body_outlines(s.params().bodies[b], s.bodies().pose(b))) {
+        out.emplace_back();
+        for (const auto& x : loop) out.back().push_back({x[0], x[1]});
+      }
     return out;
   }
   void render(const Solver<D>& s) {

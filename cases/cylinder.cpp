@@ -1,21 +1,24 @@
 // Flow past a cylinder in a channel: the Schäfer & Turek (1996) benchmarks 2D-1 (steady, Re = 20)
 // and 2D-2 (periodic shedding, Re = 100), cases/reference/README.md.
 //
-// From the forces on the first body (sim/bodies.hpp; c = 2 F / (rho0 U^2 D) with the body's
-// reference speed U = U_mean and length D) and the pressure difference dp = p(front) - p(back) at
-// the cylinder's front and back points on its axis, on the surface (the Shepard interpolant of the
-// particles' pressure, eq. 2.2), every step whose dt is the run's automatic one (a step shortened
-// to land on an output instant gives the non-incremental projection's pressure for another dt, so
-// it is left out). Over the last third of the run: the means of c_D, c_L and dp, the standard
-// deviation of c_D, and from the coefficients averaged over windows of D / (2U) (the step-to-step
-// noise taken out) the largest c_D and c_L and, where the lift oscillates (its range above 0.5),
-// the Strouhal number St = f D / U from the mean period of its upward passages through its mean.
+// From the forces on the body analysis.body names (or the only one) (sim/bodies.hpp; c = 2 F /
+// (rho0 U^2 D) with the body's reference speed U = U_mean and length D) and the pressure difference
+// dp = p(front) - p(back) at the cylinder's front and back points on its axis, on the surface (the
+// particles' pressure extrapolated to the point by a linear moving least-squares fit, second order;
+// the Shepard interpolant of eq. 2.2 is reported beside it as dp_shepard), every step whose dt is
+// the run's automatic one (a step shortened to land on an output instant gives the non-incremental
+// projection's pressure for another dt, so it is left out). Over the last third of the run: the
+// means of c_D, c_L and dp, the standard deviation of c_D, and from the coefficients averaged over
+// windows of D / (2U) (the step-to-step noise taken out) the largest c_D and c_L and, where the
+// lift oscillates (its range above 0.5), the Strouhal number St = f D / U from the mean period of
+// its upward passages through its mean.
 #include "analyses.hpp"
 #include "analysis_scenes.hpp"
 #include "body_scene.hpp"
 #include "io/output.hpp"
 
 #include <fmt/format.h>
+#include <Eigen/Dense>
 
 #include <algorithm>
 #include <cmath>
@@ -49,19 +52,41 @@ std::vector<Reference> read_reference(const std::string& benchmark) {
   return out;
 }
 
+// The index of the analysed body: analysis.body, or the only body.
+std::size_t chosen_body(const io::Config& cfg, const std::vector<BodyParams<2>>& bodies) {
+  if (bodies.empty())
+    case_error(cfg, "case.analysis", "'cylinder' needs a body ([body.<name>], the cylinder)");
+  const std::string& name = cfg.get_string("analysis.body");
+  if (name.empty()) {
+    if (bodies.size() > 1)
+      case_error(cfg, "analysis.body",
+                 fmt::format("the case has {} bodies: 'cylinder' needs analysis.body to name the "
+                             "one it analyses",
+                             bodies.size()));
+    return 0;
+  }
+  for (std::size_t b = 0; b < bodies.size(); ++b)
+    if (bodies[b].name == name) return b;
+  case_error(cfg, "analysis.body", fmt::format("no body is named '{}' (no [body.{}])", name, name));
+  return 0;
+}
+
 class Cylinder final : public Analysis<2> {
  public:
   Cylinder(const io::Config& cfg, const Scene<2>& sc) : sc_(sc) {
-    if (sc.params.bodies.empty())
-      case_error(cfg, "case.analysis", "'cylinder' needs a body ([body.<name>], the cylinder)");
-    const auto& b = sc.params.bodies[0];
+    body_ = chosen_body(cfg, sc.params.bodies);
+    const auto& b = sc.params.bodies[body_];
     if (!(b.reference_speed > 0 && b.reference_length > 0))
       case_error(cfg, body_table(b.name) + ".reference_speed",
                  "'cylinder' needs the body's reference speed and length (U_mean and D)");
     u_ = b.reference_speed;
     d_ = b.reference_length;
-    front_ = b.centre - Vec<2>(b.radius, 0.0);  // (0.15, 0.2) and (0.25, 0.2): on the surface
-    back_ = b.centre + Vec<2>(b.radius, 0.0);
+    // The front and back points on the axis through the centre: (0.15, 0.2) and (0.25, 0.2) for
+    // the benchmark's circle; for another shape, the ends of its bounding box on that axis.
+    const Box<2> box = body_bounds(b);
+    const bool circle = b.shape == BodyShape::Circle;
+    front_ = Vec<2>(circle ? b.centre[0] - b.radius : box.lo[0], b.centre[1]);
+    back_ = Vec<2>(circle ? b.centre[0] + b.radius : box.hi[0], b.centre[1]);
     re_ = sc.params.nu > 0 ? u_ * d_ / sc.params.nu : 0.0;
   }
 
@@ -69,33 +94,58 @@ class Cylinder final : public Analysis<2> {
     if (s.bodies().forces().empty()) return;
     // Only the steps of the automatic time step (see the header).
     if (s.last_dt() < 0.9 * s.next_dt()) return;
-    const Vec<2> f = s.bodies().forces()[0].total();
+    const Vec<2> f = s.bodies().forces()[body_].total();
     const double q = 0.5 * sc_.params.rho0 * u_ * u_ * d_;
-    rows_.push_back({s.time(), f[0] / q, f[1] / q, pressure(s, front_) - pressure(s, back_)});
+    rows_.push_back({s.time(), f[0] / q, f[1] / q, pressure(s, front_) - pressure(s, back_),
+                     shepard(s, front_) - shepard(s, back_)});
   }
 
   AnalysisResult finish(const Solver<2>&, const std::filesystem::path& out) override;
 
  private:
-  // The Shepard interpolant of the particles' pressure at x (eq. 2.2).
-  double pressure(const Solver<2>& s, const Vec<2>& x) const {
+  // The weighted moments A = sum W V q q^T of q = (1, r - x) over the particles within 2h of x,
+  // and b = sum W V p q.
+  struct Moments {
+    Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  };
+  Moments moments(const Solver<2>& s, const Vec<2>& x) const {
     const auto& ps = s.particles();
     const double h2 = 4.0 * sc_.params.h * sc_.params.h;
-    double num = 0, den = 0;
-    for (std::size_t a = 0; a < ps.size(); ++a) {
-      const double r2 = (ps.r[a] - x).squaredNorm();
+    Moments m;
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      const Vec<2> d = ps.r[i] - x;
+      const double r2 = d.squaredNorm();
       if (r2 >= h2) continue;
-      const double w = s.kernel().value(std::sqrt(r2)) * ps.m[a] / ps.rho[a];
-      num += w * ps.p[a];
-      den += w;
+      const double w = s.kernel().value(std::sqrt(r2)) * ps.m[i] / ps.rho[i];
+      const Eigen::Vector3d q(1.0, d[0], d[1]);
+      m.a += (w * q) * q.transpose();
+      m.b += (w * ps.p[i]) * q;
     }
-    return den > 0 ? num / den : NAN;
+    return m;
+  }
+  // The Shepard interpolant of the particles' pressure at x (eq. 2.2). On the surface the body
+  // truncates the kernel: a mean over a half support, first order in h (the pressure some 0.4 of
+  // the support 2h into the fluid).
+  double shepard(const Solver<2>& s, const Vec<2>& x) const {
+    const Moments m = moments(s, x);
+    return m.a(0, 0) > 0 ? m.b(0) / m.a(0, 0) : NAN;
+  }
+  // The particles' pressure at x by a linear moving least-squares fit p = p0 + g . (r - x) over
+  // the particles within 2h, weighted by W V: exact for a linear pressure, so second order in h
+  // on the surface. NaN where the fit is singular.
+  double pressure(const Solver<2>& s, const Vec<2>& x) const {
+    const Moments m = moments(s, x);
+    const Eigen::LDLT<Eigen::Matrix3d> ldlt(m.a);
+    if (!(m.a(0, 0) > 0) || ldlt.info() != Eigen::Success || ldlt.rcond() < 1e-10) return NAN;
+    return ldlt.solve(m.b)(0);
   }
 
   const Scene<2>& sc_;
+  std::size_t body_ = 0;
   double u_ = 1, d_ = 1, re_ = 0;
   Vec<2> front_, back_;
-  std::vector<std::vector<double>> rows_;  // time, c_D, c_L, dp
+  std::vector<std::vector<double>> rows_;  // time, c_D, c_L, dp, dp_shepard
 };
 
 // The rows' coefficients averaged over a centred window of `width` in time: the pair-force estimate
@@ -148,13 +198,14 @@ AnalysisResult Cylinder::finish(const Solver<2>&, const std::filesystem::path& o
     if (row[0] >= t_from) win.push_back(row);
   if (win.empty()) return r;
   const std::vector<std::vector<double>> smooth = smoothed(win, 0.5 * d_ / u_);
-  double cd = 0, cl = 0, dp = 0, cd2 = 0, cd_max = -INFINITY, cl_max = -INFINITY;
+  double cd = 0, cl = 0, dp = 0, dp_shepard = 0, cd2 = 0, cd_max = -INFINITY, cl_max = -INFINITY;
   double cl_min = INFINITY;
   for (std::size_t i = 0; i < win.size(); ++i) {
     const auto& w = win[i];
     cd += w[1];
     cl += w[2];
     dp += w[3];
+    dp_shepard += w[4];
     cd2 += w[1] * w[1];
     cd_max = std::max(cd_max, smooth[i][1]);
     cl_max = std::max(cl_max, smooth[i][2]);
@@ -164,11 +215,18 @@ AnalysisResult Cylinder::finish(const Solver<2>&, const std::filesystem::path& o
   cd /= n;
   cl /= n;
   dp /= n;
+  dp_shepard /= n;
   const double cd_std = std::sqrt(std::max(0.0, cd2 / n - cd * cd));
   const bool oscillates = cl_max - cl_min > 0.5;
   const double st = oscillates ? strouhal(smooth, cl, cl_max - cl_min, d_, u_) : NAN;
-  r.figures = {{"c_D", cd},         {"c_L", cl},         {"dp", dp},       {"c_D_std", cd_std},
-               {"c_D_max", cd_max}, {"c_L_max", cl_max}, {"reynolds", re_}};
+  r.figures = {{"c_D", cd},
+               {"c_L", cl},
+               {"dp", dp},
+               {"c_D_std", cd_std},
+               {"dp_shepard", dp_shepard},
+               {"c_D_max", cd_max},
+               {"c_L_max", cl_max},
+               {"reynolds", re_}};
   if (!std::isnan(st)) r.figures["St"] = st;
   // Against the benchmark of this Reynolds number.
   const std::string benchmark = std::abs(re_ - 20.0) < 1.0    ? "2D-1"
@@ -201,8 +259,10 @@ AnalysisResult Cylinder::finish(const Solver<2>&, const std::filesystem::path& o
     io::write_csv(out / "cylinder_comparison.csv",
                   {"row", "sph", "reference", "lower_1996", "upper_1996", "rel_error"}, table);
   r.summary.push_back(fmt::format(
-      "cylinder over t >= {:.3g}: c_D = {:.5g} (std {:.3g}), c_L = {:.4g}, dp = {:.5g}{}", t_from,
-      cd, cd_std, cl, dp, std::isnan(st) ? std::string() : fmt::format(", St = {:.4g}", st)));
+      "cylinder over t >= {:.3g}: c_D = {:.5g} (std {:.3g}), c_L = {:.4g}, dp = {:.5g} (Shepard "
+      "{:.5g}){}",
+      t_from, cd, cd_std, cl, dp, dp_shepard,
+      std::isnan(st) ? std::string() : fmt::format(", St = {:.4g}", st)));
   return r;
 }
 

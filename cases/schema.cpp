@@ -121,7 +121,7 @@ void add_case(io::Schema& s) {
           "Poiseuille); taylor-green (amplitude decay and velocity error against the exact "
           "vortex); dam-break (surge front against Martin & Moyce); tank-at-rest (hydrostatic "
           "pressure, largest speed and flatness of the surface); sloshing (the first mode's period "
-          "against linear theory); cylinder (c_D, c_L, dp and St of the first body against "
+          "against linear theory); cylinder (c_D, c_L, dp and St of the body analysis.body against "
           "Schäfer & Turek 1996).",
           {"none", "couette", "poiseuille", "damping-1d", "cavity", "rayleigh-taylor",
            "channel-inflow", "taylor-green", "dam-break", "tank-at-rest", "sloshing", "cylinder"}));
@@ -245,21 +245,29 @@ void add_bodies(io::Schema& s) {
   s.add(text(base + ".shape", std::nullopt,
              "A solid body named by its table, [body.<name>] (boundary particles filling it to "
              "the kernel depth 2h, Adami et al. 2012; the auxiliary mesh's cells it cuts): circle "
-             "(centre, radius; a sphere in 3-D), rectangle (centre, size; a box in 3-D) or "
-             "polygon (2-D: points). The initial particles inside a body are left out. The name "
+             "(centre, radius; a sphere in 3-D), rectangle (centre, size; a box in 3-D), "
+             "polygon (2-D: points) or region (a region expression, as a fluid's). The initial "
+             "particles inside a body are left out. The name "
              "is the body's in body_forces.csv and the reports; the bodies are taken in "
              "alphabetical order of their names.",
-             {"circle", "rectangle", "polygon"}))
+             {"circle", "rectangle", "polygon", "region"}))
       .add(opt(array(base + ".centre", std::nullopt, "m",
-                     "Circle and rectangle: the centre (D numbers); polygon: the centre of "
-                     "rotation (default: the mean of the points). The reference point of the "
-                     "motion and of the torque.")))
+                     "Circle and rectangle: the centre (D numbers); polygon and region: the "
+                     "centre of rotation (default: the mean of the points; a region's centroid). "
+                     "The reference point of the motion and of the torque.")))
       .add(num(base + ".radius", 0.0, "m", "Circle: the radius.", 0.0))
       .add(opt(array(base + ".size", std::nullopt, "m",
                      "Rectangle: the full extent along each axis (D numbers).")))
       .add(opt(array(base + ".points", std::nullopt, "m",
                      "Polygon (2-D): the vertices in order, flat [x1, y1, x2, y2, ...], at "
                      "least three.")))
+      .add(text(base + ".region", "",
+                "Region: the points of the body at t = 0, an expression in x, y, z (as a "
+                "fluid's region, e.g. \"(x-0.2)^2 + (y-0.2)^2 < 0.05^2\"), moved rigidly by the "
+                "motion. Sampled on a lattice of dx / 4 (dx / 2 in 3-D): the surface is found "
+                "by bisection on the lattice's edges and the signed distance is that to the "
+                "resulting polyline (2-D: second order; 3-D: to the nearest surface point, first "
+                "order)."))
       .add(expressions(base + ".velocity", "m/s",
                        "Velocity of the reference point, one expression in t per component (D of "
                        "them); not set: at rest. The body's position is its integral from t = 0."))
@@ -422,6 +430,10 @@ void add_stability_and_analysis(io::Schema& s) {
                 "damping-1d: id of the particle whose velocity is recorded; -1: the first "
                 "particle after the widest gap between neighbours (the emptied cell).",
                 -1))
+      .add(text("analysis.body", "",
+                "cylinder: the name of the body (its [body.<name>] table) whose forces and "
+                "front and back pressures are analysed; empty: the case's only body (a case "
+                "with several must name one)."))
       .add(
           flag("analysis.charts", true, "Write the analysis' charts (PNG) at the end of the run."));
 }

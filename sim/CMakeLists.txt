@@ -25,6 +25,7 @@ add_library(sph_sim STATIC
   neighbourhood.cpp
   bodies.cpp
   body_geometry.cpp
+  body_region.cpp
   open_boundaries.cpp
   pressure_schemes.cpp
   equation_of_state.cpp

@@ -111,6 +111,8 @@ double body_distance(const BodyParams<D>& body, const BodyPose<D>& pose, const V
     }
     case BodyShape::Polygon:
       return polygon_distance<D>(body.points, y);
+    case BodyShape::Region:
+      return (*body.region)(y);
   }
   return std::numeric_limits<double>::infinity();
 }
@@ -175,11 +177,28 @@ Box<D> body_bounds(const BodyParams<D>& body) {
         b.hi = b.hi.cwiseMax(p);
       }
       break;
+    case BodyShape::Region:
+      b = body.region->bounds();
+      break;
   }
   return b;
 }
 
-std::vector<Vec<2>> body_outline(const BodyParams<2>& body, const BodyPose<2>& pose, int segments) {
+std::vector<std::vector<Vec<2>>> body_outlines(const BodyParams<2>& body, const BodyPose<2>& pose,
+                                               int segments) {
+  std::vector<std::vector<Vec<2>>> loops;
+  if (body.shape == BodyShape::Region) {
+    loops = body.region->outlines();
+  } else {
+    loops.push_back(shape_outline(body, segments));
+  }
+  for (auto& loop : loops)
+    for (auto& x : loop)
+      x = body.centre + pose.displacement + rotated<2>(x - body.centre, pose.angle);
+  return loops;
+}
+
+std::vector<Vec<2>> shape_outline(const BodyParams<2>& body, int segments) {
   std::vector<Vec<2>> at_rest;
   if (body.shape == BodyShape::Circle) {
     for (int i = 0; i < segments; ++i) {
@@ -193,8 +212,6 @@ std::vector<Vec<2>> body_outline(const BodyParams<2>& body, const BodyPose<2>& p
   } else {
     at_rest = body.points;
   }
-  for (auto& x : at_rest)
-    x = body.centre + pose.displacement + rotated<2>(x - body.centre, pose.angle);
   return at_rest;
 }
 
@@ -202,6 +219,7 @@ template <int D>
 double body_thickness(const BodyParams<D>& body, double sample_spacing) {
   if (body.shape == BodyShape::Circle) return body.radius;
   if (body.shape == BodyShape::Rectangle) return 0.5 * body.size.minCoeff();
+  if (body.shape == BodyShape::Region) return body.region->depth();
   // A polygon: the deepest of the sample points on a lattice over its bounding box.
   const Box<D> box = body_bounds(body);
   std::array<long, D> n{};

@@ -47,9 +47,12 @@ template <int D>
 double body_thickness(const BodyParams<D>& body, double sample_spacing);
 template <int D>
 Box<D> body_bounds(const BodyParams<D>& body);
-// The closed outline of a 2-D body at `pose` (a circle as `segments` points), for the frames.
-std::vector<Vec<2>> body_outline(const BodyParams<2>& body, const BodyPose<2>& pose,
-                                 int segments = 96);
+// The closed outlines of a 2-D body at `pose` (a circle as `segments` points; a region's as many
+// loops as it has pieces and holes), for the frames.
+std::vector<std::vector<Vec<2>>> body_outlines(const BodyParams<2>& body, const BodyPose<2>& pose,
+                                               int segments = 96);
+// The outline of a circle, rectangle or polygon at t = 0.
+std::vector<Vec<2>> shape_outline(const BodyParams<2>& body, int segments);
 
 // The force of the fluid on one body, pressure and viscous parts, and its torque about the body's
 // reference point (2-D: the z component); the reaction of the fluid-boundary pair forces.

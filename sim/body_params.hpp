@@ -4,10 +4,12 @@
 // (bodies.hpp).
 #pragma once
 
+#include "body_region.hpp"
 #include "types.hpp"
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,6 +19,7 @@ enum class BodyShape : std::uint8_t {
   Circle,     // |x - centre| < radius (a sphere in 3-D)
   Rectangle,  // |x_k - centre_k| < size_k / 2 on every axis
   Polygon,    // 2-D: the inside of the closed polygon through `points`
+  Region,     // the points where a region expression holds (body_region.hpp), sampled at t = 0
 };
 
 // The rigid pose of a body at a time: the displacement of its reference point (centre) from
@@ -35,6 +38,9 @@ struct BodyParams {
   double radius = 0.0;             // Circle
   Vec<D> size = Vec<D>::Zero();    // Rectangle: the full extent per axis
   std::vector<Vec<D>> points;      // Polygon: the vertices at t = 0, in order
+  // Region: the expression and its sampled signed distance in the frame at t = 0.
+  std::string region_text;
+  std::shared_ptr<const RegionDistance<D>> region;
   // The prescribed motion: velocity of the reference point and angular velocity (2-D) at time t;
   // empty: at rest. The pose at t is their integral from 0 (body_pose).
   std::function<Vec<D>(double)> velocity{};

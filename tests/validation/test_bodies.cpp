@@ -1,9 +1,12 @@
-// Solid bodies (issue 15): the Schäfer-Turek cylinder at Re = 20 at a coarse resolution, a moving
-// body's added mass at two resolutions, and the same bits for one and two threads.
+// Solid bodies (issue 15): the Schäfer-Turek cylinder at Re = 20 at a coarse resolution, the same
+// cylinder as a region body, a moving body's added mass at two resolutions, and the same bits for
+// one and two threads.
 #include "run_case.hpp"
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
+#include <sstream>
 
 namespace sph::testing {
 namespace {
@@ -28,6 +31,35 @@ TEST(Bodies, CylinderRe20DragAtACoarseResolution) {
   const double q = 0.5 * 1.0 * 0.2 * 0.2 * 0.1;
   EXPECT_NEAR(last[static_cast<std::size_t>(f.column("c_D"))],
               last[static_cast<std::size_t>(f.column("F_x"))] / q, 1e-9);
+}
+
+// A region body (sim/body_region.hpp) holding the circle gives the circle's drag: the cylinder at
+// D/dx = 10 to t = 2 with [body.cylinder] as shape = "region", the same case otherwise.
+TEST(Bodies, RegionCircleGivesTheCirclesDrag) {
+  const auto out = fresh_dir("cylinder-region");
+  std::filesystem::create_directories(out);
+  std::ifstream in(source_dir() / "cases" / "cylinder-re20.toml");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string toml = text.str();
+  const std::string circle = "shape = \"circle\"\ncentre = [0.2, 0.2]\nradius = 0.05\n";
+  const auto at = toml.find(circle);
+  ASSERT_NE(at, std::string::npos);
+  toml.replace(at, circle.size(),
+               "shape = \"region\"\ncentre = [0.2, 0.2]\n"
+               "region = \"(x-0.2)^2 + (y-0.2)^2 < 0.05^2\"\n");
+  const auto region_case = out / "cylinder-region.toml";
+  std::ofstream(region_case) << toml;
+  const std::vector<std::string> coarse{"time.end=2", "output.interval=2"};
+  ASSERT_EQ(run_case("cylinder-re20.toml", out / "shape", coarse), 0);
+  ASSERT_EQ(run_case(region_case.string(), out / "region", coarse), 0);
+  const auto a = read_summary(out / "shape"), b = read_summary(out / "region");
+  for (const char* k : {"c_D", "dp"}) {
+    ::testing::Test::RecordProperty(std::string("shape_") + k, std::to_string(a.at(k)));
+    ::testing::Test::RecordProperty(std::string("region_") + k, std::to_string(b.at(k)));
+  }
+  EXPECT_NEAR(b.at("c_D"), a.at("c_D"), 0.01 * a.at("c_D"));
+  EXPECT_NEAR(b.at("dp"), a.at("dp"), 0.03 * a.at("dp"));
 }
 
 // The in-line force's coefficient C_m of -rho pi R^2 du/dt (least squares over the second period,
