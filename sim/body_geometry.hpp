@@ -3,11 +3,12 @@
 // taken linear along the face between its two end corners (exact for a straight surface, second
 // order in dx for a curved one); a cell's volume fraction is the area of the polygon its corners
 // outside the bodies and the crossing points of its edges span (marching squares, 2-D; sampled on
-// 8^D points in 1-D and 3-D). A cell without fluid is Solid. The Poisson solver then carries no
-// flux through the body (Neumann) and weighs each cut cell's equation by its volume fraction: the
-// fluxes are taken at the face centres of the full faces (no interpolation to the centroid of the
-// open part), which makes the scheme first order in the cut cells and leaves the solution first to
-// second order overall (tests/unit/test_body_geometry.cpp measures it with a circular hole).
+// 8^D points in 1-D and 3-D). A cell without fluid (or a sliver, below 1 % of it) is Solid. The
+// Poisson solver then carries no flux through the body (Neumann) and weighs each cut cell's
+// equation by its volume fraction: the fluxes are taken at the face centres of the full faces (no
+// interpolation to the centroid of the open part), which makes the scheme first order in the cut
+// cells and leaves the solution first to second order overall (tests/unit/test_body_geometry.cpp
+// measures it with a circular hole).
 #pragma once
 
 #include "aux_mesh.hpp"

@@ -12,7 +12,12 @@ namespace sph {
 
 namespace body_geometry_detail {
 
+// The smallest open volume fraction of a Fluid cell (the fluid of smaller cut cells, at most 1 %
+// of a cell at the surface, is left to the Solid side).
+inline constexpr double kSliver = 1e-2;
+
 // The open fraction of a segment whose end points have signed distances d0 and d1.
+
 inline double open_fraction(double d0, double d1) {
   if (d0 >= 0 && d1 >= 0) return 1.0;
   if (d0 <= 0 && d1 <= 0) return 0.0;
@@ -91,7 +96,10 @@ MeshGeometry<D> solid_geometry(const AuxMesh<D>& mesh, const Distance& distance)
       for (int k = 0; k < D; ++k)
         g.aperture[k][c] = static_cast<double>(face_open[k]) / static_cast<double>(total / s);
     }
-    if (!(g.volume[c] > 0.0)) {
+    // A sliver (open fraction below kSliver) is Solid: its equation carries almost no weight and
+    // its barely constrained value would still enter the interpolation to the particles with a
+    // full corner's weight (the pressure on a circle then jumps with its radius by 1e-5 dx).
+    if (!(g.volume[c] > kSliver)) {
       g.kind[c] = CellKind::Solid;
       g.volume[c] = 1.0;  // unused for a Solid cell; the range (0, 1] is kept
     }

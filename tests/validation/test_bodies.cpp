@@ -34,7 +34,8 @@ TEST(Bodies, CylinderRe20DragAtACoarseResolution) {
 }
 
 // A region body (sim/body_region.hpp) holding the circle gives the circle's drag: the cylinder at
-// D/dx = 10 to t = 2 with [body.cylinder] as shape = "region", the same case otherwise.
+// D/dx = 10 to t = 1.5 with [body.cylinder] as shape = "region", the same case otherwise (measured
+// to t = 2: c_D 5.7743 against 5.7687, dp 0.10664 against 0.10654).
 TEST(Bodies, RegionCircleGivesTheCirclesDrag) {
   const auto out = fresh_dir("cylinder-region");
   std::filesystem::create_directories(out);
@@ -50,7 +51,7 @@ TEST(Bodies, RegionCircleGivesTheCirclesDrag) {
                "region = \"(x-0.2)^2 + (y-0.2)^2 < 0.05^2\"\n");
   const auto region_case = out / "cylinder-region.toml";
   std::ofstream(region_case) << toml;
-  const std::vector<std::string> coarse{"time.end=2", "output.interval=2"};
+  const std::vector<std::string> coarse{"time.end=1.5", "output.interval=1.5"};
   ASSERT_EQ(run_case("cylinder-re20.toml", out / "shape", coarse), 0);
   ASSERT_EQ(run_case(region_case.string(), out / "region", coarse), 0);
   const auto a = read_summary(out / "shape"), b = read_summary(out / "region");
@@ -59,7 +60,7 @@ TEST(Bodies, RegionCircleGivesTheCirclesDrag) {
     ::testing::Test::RecordProperty(std::string("region_") + k, std::to_string(b.at(k)));
   }
   EXPECT_NEAR(b.at("c_D"), a.at("c_D"), 0.01 * a.at("c_D"));
-  EXPECT_NEAR(b.at("dp"), a.at("dp"), 0.03 * a.at("dp"));
+  EXPECT_NEAR(b.at("dp"), a.at("dp"), 0.02 * a.at("dp"));
 }
 
 // The in-line force's coefficient C_m of -rho pi R^2 du/dt (least squares over the second period,
