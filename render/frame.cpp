@@ -29,6 +29,7 @@
 #include <vtkStreamTracer.h>
 #include <vtkTextActor.h>
 #include <vtkTextProperty.h>
+#include <vtkTextRenderer.h>
 
 #include <algorithm>
 #include <chrono>
@@ -62,6 +63,21 @@ constexpr double kMarginLeft = 0.10, kMarginRight = 0.025, kMarginBottom = 0.085
                  kMarginTop = 0.025;
 
 const double kWhite[3] = {1.0, 1.0, 1.0};
+
+// The title's font size for an image `height` pixels high.
+int title_font_size(int height) { return std::max(10, static_cast<int>(0.027 * height)); }
+
+// Sets the title's font to `size`, shrunk so that a long title (a case's description, the time
+// and step) fits the image's width instead of running off both edges.
+void fit_title(vtkTextActor* title, const std::string& text, int size, int width, int dpi) {
+  vtkTextProperty* prop = title->GetTextProperty();
+  prop->SetFontSize(size);
+  int bbox[4] = {0, 0, 0, 0};
+  vtkTextRenderer* tr = vtkTextRenderer::GetInstance();
+  if (tr == nullptr || !tr->GetBoundingBox(prop, text, bbox, dpi)) return;
+  const double w = bbox[1] - bbox[0] + 1, room = 0.96 * width;
+  if (w > room) prop->SetFontSize(std::max(8, static_cast<int>(size * room / w)));
+}
 
 // The frame in pixels: the title band on top, the scalar-bar pane on the right, the scene on the
 // left with margins (for the axes) around the area the shown box is fitted into. Bands and margins
@@ -264,7 +280,7 @@ struct FrameRenderer::Impl {
     scene->GetActiveCamera()->ParallelProjectionOn();
 
     const int h = opt.height;
-    style_text(title->GetTextProperty(), std::max(10, static_cast<int>(0.027 * h)), true);
+    style_text(title->GetTextProperty(), title_font_size(h), true);
     title->GetTextProperty()->SetJustificationToCentered();
     title->GetTextProperty()->SetVerticalJustificationToCentered();
     title->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
@@ -1012,6 +1028,7 @@ struct FrameRenderer::Impl {
     if (!text.empty()) text += "    ";
     text += "t = " + format_number(v.time) + "    step " + std::to_string(v.step);
     title->SetInput(text.c_str());
+    fit_title(title, text, title_font_size(opt.height), layout.width, ctx->window()->GetDPI());
 
     auto t2 = Clock::now();
     ctx->make_current();

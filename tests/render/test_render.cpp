@@ -112,6 +112,26 @@ TEST(RenderFrame, ChannelFitsTheDomainsAspectRatio) {
   check_baseline(png, "channel_speed");
 }
 
+// A title longer than the image is wide (a case's description with the time and step) is set
+// smaller so that it fits: the title band's first and last columns stay white.
+TEST(RenderFrame, LongTitleFitsTheWidth) {
+  FrameOptions o = base_options("speed", "channel");
+  o.title = "Schaefer-Turek 2D-2: vortex shedding behind a cylinder in a channel, Re = 100";
+  const fs::path png = output_dir() / "channel_long_title.png";
+  FrameRenderer(o).render(
+      make_view(channel(), 1.0, 500, Box<2>{Vec<2>(0.0, 0.0), Vec<2>(4.0, 1.0)}), png);
+  const Image image = read_png(png);
+  int dark = 0, band_dark = 0;
+  const int band = static_cast<int>(0.065 * o.height);
+  for (int y = 0; y < band; ++y) {
+    for (int x = 0; x < image.width; ++x) band_dark += image.at(x, y)[0] < 128 ? 1 : 0;
+    for (int x : {0, 1, 2, image.width - 3, image.width - 2, image.width - 1})
+      dark += image.at(x, y)[0] < 128 ? 1 : 0;
+  }
+  EXPECT_GT(band_dark, 100);  // the title is drawn
+  EXPECT_EQ(dark, 0);         // and does not reach the edges
+}
+
 // A renderer reused for a later frame draws what a fresh one draws (the channel's frames of one
 // run: zone particles must not keep an earlier frame's look).
 TEST(RenderFrame, ReusedRendererDrawsLikeAFreshOne) {
