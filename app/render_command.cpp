@@ -10,6 +10,7 @@
 #include <sstream>
 #include <system_error>
 
+#include "cases/scene.hpp"
 #include "cases/schema.hpp"
 #include "cli.hpp"
 #include "io/output.hpp"
@@ -148,6 +149,10 @@ int render_impl(const RenderCommandOptions& o) {
   domain.hi = Vec<2>(hi[0], hi[1]);
   const double h = cfg.get_float("particles.h_factor") * cfg.get_float("particles.spacing");
 
+  // The bodies, drawn at each output's time as the run's own frames draw them.
+  std::vector<BodyParams<2>> bodies;
+  if (!cfg.table_names("body").empty()) bodies = cases::build_scene<2>(cfg).params.bodies;
+
   const std::vector<fs::path> all = list_outputs(dir);
   std::vector<fs::path> chosen;
   for (std::size_t k = 0; k < all.size(); k += static_cast<std::size_t>(o.every)) {
@@ -171,6 +176,9 @@ int render_impl(const RenderCommandOptions& o) {
     const auto t0 = Clock::now();
     if (!renderer)
       renderer = std::make_unique<render::FrameRenderer>(frame_options_from_case(cfg, h));
+    if (!bodies.empty())
+      renderer->set_solids(
+          frame_solids(bodies, [&](std::size_t b) { return body_pose(bodies[b], v.time); }));
     renderer->render(v.view(domain), png);
     render_seconds += seconds_since(t0);
     if (!o.quiet) {

@@ -8,6 +8,9 @@
 
 #include "io/config.hpp"
 #include "render/render.hpp"
+#include "sim/bodies.hpp"
+
+#include <array>
 
 namespace sph::app {
 
@@ -31,5 +34,19 @@ int render_output(const RenderCommandOptions& options);
 // The renderer's options from the render.* keys of a resolved case, h = smoothing length of the
 // grid interpolation; used by the run loop's in-situ frames and by `sph render`.
 render::FrameOptions frame_options_from_case(const io::Config& cfg, double h);
+
+// The outlines of the bodies as the frames draw them, pose_of(b) giving body b's pose: the
+// running solver's in the run loop, the pose at an output's time in `sph render`.
+template <class PoseOf>
+std::vector<std::vector<std::array<double, 2>>> frame_solids(
+    const std::vector<BodyParams<2>>& bodies, PoseOf pose_of) {
+  std::vector<std::vector<std::array<double, 2>>> out;
+  for (std::size_t b = 0; b < bodies.size(); ++b)
+    for (const auto& loop : sph::body_outlines(bodies[b], pose_of(b))) {
+      out.emplace_back();
+      for (const auto& x : loop) out.back().push_back({x[0], x[1]});
+    }
+  return out;
+}
 
 }  // namespace sph::app

@@ -220,16 +220,6 @@ class FrameObserver final : public RunObserver<D> {
 
  private:
   bool scheduled() const { return schedule_.every > 0 || schedule_.interval > 0; }
-  // The bodies at the solver's time, as the frames draw them.
-  static std::vector<std::vector<std::array<double, 2>>> body_outlines(const Solver<2>& s) {
-    std::vector<std::vector<std::array<double, 2>>> out;
-    for (std::size_t b = 0; b < s.params().bodies.size(); ++b)
-      for (const auto& loop : sph::body_outlines(s.params().bodies[b], s.bodies().pose(b))) {
-        out.emplace_back();
-        for (const auto& x : loop) out.back().push_back({x[0], x[1]});
-      }
-    return out;
-  }
   void render(const Solver<D>& s) {
     if constexpr (D == 2) {
       if (!wanted_ || s.step_count() == last_step_) return;
@@ -239,7 +229,9 @@ class FrameObserver final : public RunObserver<D> {
         renderer_ = std::make_unique<render::FrameRenderer>(
             frame_options_from_case(ctx_.cfg, ctx_.scene.params.h));
       std::filesystem::create_directories(ctx_.out / "frames");
-      if (!s.params().bodies.empty()) renderer_->set_solids(body_outlines(s));
+      if (!s.params().bodies.empty())
+        renderer_->set_solids(
+            frame_solids(s.params().bodies, [&](std::size_t b) { return s.bodies().pose(b); }));
       renderer_->render(s.view(),
                         ctx_.out / "frames" / fmt::format("frame_{:06d}.png", s.step_count()));
       seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

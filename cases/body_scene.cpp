@@ -18,9 +18,12 @@ namespace {
 
 // A key that the body's shape does not use must not be given.
 void refuse_key(const io::Config& cfg, const std::string& key, const std::string& shape) {
-  if (cfg.is_set(key))
-    case_error(cfg, key,
-               fmt::format("is not a key of a {} (see `sph docs`, [body.<name>])", shape));
+  if (!cfg.is_set(key)) return;
+  // A resolved case.toml (written beside every output) spells out the defaults: a radius of 0 or
+  // an empty region there is no use of the key, and the file must load again as it is.
+  if (key.ends_with(".radius") && cfg.get_float(key) == 0.0) return;
+  if (key.ends_with(".region") && cfg.get_string(key).empty()) return;
+  case_error(cfg, key, fmt::format("is not a key of a {} (see `sph docs`, [body.<name>])", shape));
 }
 
 // An expression in t alone: a value that changes with x is refused (the motion is rigid).

@@ -359,3 +359,31 @@ TEST(Scene, FluidFillingPartOfTheDomainHasAFreeSurface) {
 
 }  // namespace
 }  // namespace sph::cases
+
+namespace sph::cases {
+namespace {
+
+// The resolved case written beside every output (Config::to_toml, defaults spelt out) builds the
+// same bodies again, for every shape: `sph render`, `sph check` and a restart read that file, and
+// the defaults of the other shapes' keys (radius = 0, region = "") are no use of those keys.
+TEST(Scene, ResolvedCaseOfEveryBodyShapeLoadsAgain) {
+  const std::vector<std::string> bodies = {
+      "shape = \"circle\"\ncentre = [0.5, 0.5]\nradius = 0.15\n",
+      "shape = \"rectangle\"\ncentre = [0.5, 0.5]\nsize = [0.3, 0.3]\n",
+      "shape = \"polygon\"\npoints = [0.35, 0.35, 0.65, 0.35, 0.5, 0.65]\n",
+      "shape = \"region\"\nregion = \"(x-0.5)^2 + (y-0.5)^2 < 0.15^2\"\n"};
+  for (const auto& b : bodies) {
+    const io::Config first = config("[body.b]\n" + b, {"particles.spacing=0.02"});
+    const Scene<2> s1 = build_scene<2>(first);
+    const io::Config again =
+        io::Config::parse(first.to_toml(), "case.toml", case_schema(), {"scheme.sound_speed=10"});
+    Scene<2> s2;
+    ASSERT_NO_THROW(s2 = build_scene<2>(again)) << b;
+    ASSERT_EQ(s2.params.bodies.size(), 1u);
+    EXPECT_EQ(s2.params.bodies[0].shape, s1.params.bodies[0].shape) << b;
+    EXPECT_EQ(s2.particles.size(), s1.particles.size()) << b;
+  }
+}
+
+}  // namespace
+}  // namespace sph::cases
