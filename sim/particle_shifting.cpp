@@ -78,30 +78,59 @@ void concentration_gradients(const Particles<D>& ps, const Neighbourhood<D>& nb,
   });
 }
 
-// Removes what the boundaries forbid from a shift: the wall-normal component within the support
-// of a wall, the component across the interface of two fluids. The shift is projected onto the
-// intersection of the allowed planes (the constraint normals made orthonormal first): removing one
-// component after the other would bring back part of the first, e.g. an interface normal
-// inclined to a wall would carry a particle on the wall through it.
+// The shift projected onto the intersection of the planes normal to `normals` (made orthonormal
+// first: removing one component after the other would bring back part of the first, e.g. an
+// interface normal inclined to a wall would carry a particle on the wall through it).
+template <int D>
+Vec<D> project_out(Vec<D> dr, const std::array<Vec<D>, D + 1>& normals, int count) {
+  std::array<Vec<D>, D + 1> basis;
+  int n = 0;
+  for (int i = 0; i < count; ++i) {
+    Vec<D> nrm = normals[i];
+    for (int j = 0; j < n; ++j) nrm -= nrm.dot(basis[j]) * basis[j];
+    const double len = nrm.norm();
+    if (len > 1e-12 && n < D) basis[n++] = nrm / len;
+  }
+  for (int i = 0; i < n; ++i) dr -= dr.dot(basis[i]) * basis[i];
+  return dr;
+}
+
+// Removes what the boundaries forbid from a shift: the component across the interface of two
+// fluids, and at a wall the approach that would bring the particle through it or nearer to it
+// than half a spacing (`min_gap`; a particle already nearer may not come nearer still). The
+// wall-normal part itself stays: the mirrors give a particle next to a wall full support, so it is
+// what keeps the first row at its lattice distance from the wall (removed within the support, it
+// let the first row at a no-slip floor settle onto the wall with a gap above it).
+// The shift is dr_w + t (dr_f - dr_w): dr_f crosses only no interface, dr_w also has no component
+// along the normals of the walls within the support, and t in [0, 1] is the largest for which
+// every wall's approach, linear in t, stays within its bound.
 template <int D>
 void constrain_shift(const Vec<D>& x, const Vec<D>& grad_colour, const SolverParams<D>& params,
-                     double support, Vec<D>& dr) {
-  std::array<Vec<D>, D + 1> normals;
-  int count = 0;
-  auto add = [&](Vec<D> nrm) {
-    for (int i = 0; i < count; ++i) nrm -= nrm.dot(normals[i]) * normals[i];
-    const double len = nrm.norm();
-    if (len > 1e-12) normals[count++] = nrm / len;
-  };
+                     double support, double min_gap, Vec<D>& dr) {
+  std::array<Vec<D>, D + 1> normals;  // the walls' first, so that dr_w has none of theirs exactly
+  std::array<Vec<D>, D> towards;      // unit vectors towards the walls within the support
+  std::array<double, D> allowed;      // the approach each of them allows
+  int walls = 0;
   for (int k = 0; k < D; ++k)
     for (int s = 0; s < 2; ++s) {
       if (!is_wall(params.sides[k][s].kind)) continue;
       const double dist = s ? params.domain.hi[k] - x[k] : x[k] - params.domain.lo[k];
-      if (dist < support && count < D) add(Vec<D>::Unit(k));
+      if (dist >= support || walls == D) continue;
+      normals[walls] = Vec<D>::Unit(k);
+      towards[walls] = (s ? 1.0 : -1.0) * Vec<D>::Unit(k);
+      allowed[walls++] = std::max(0.0, dist - min_gap);
     }
   const double gn = grad_colour.norm();
-  if (gn > 0 && count < D) add(grad_colour / gn);
-  for (int i = 0; i < count; ++i) dr -= dr.dot(normals[i]) * normals[i];
+  const std::array<Vec<D>, D + 1> interface { gn > 0 ? Vec<D>(grad_colour / gn) : Vec<D>::Zero() };
+  const Vec<D> dr_free = project_out<D>(dr, interface, gn > 0 ? 1 : 0);
+  if (gn > 0) normals[walls] = interface[0];
+  const Vec<D> dr_wall = project_out<D>(dr, normals, walls + (gn > 0 ? 1 : 0));
+  double t = 1.0;
+  for (int i = 0; i < walls; ++i) {
+    const double free = dr_free.dot(towards[i]), fixed = dr_wall.dot(towards[i]);
+    if (free > allowed[i]) t = std::min(t, std::max(0.0, (allowed[i] - fixed) / (free - fixed)));
+  }
+  dr = dr_wall + t * (dr_free - dr_wall);
 }
 
 // With a free surface, the surface layer: the free-surface particles and those with one within the
@@ -240,7 +269,7 @@ ShiftingResult<D> particle_shifts(const Particles<D>& ps, const Neighbourhood<D>
     const double len = dr.norm();
     if (len > kMaxShift * h) dr *= kMaxShift * h / len;
     constrain_shift<D>(ps.r[a], grad_colour.empty() ? Vec<D>::Zero() : grad_colour[a], params,
-                       kernel.support(), dr);
+                       kernel.support(), 0.5 * dx, dr);
     res.shift[a] = dr;
   }
   carried_field_corrections(ps, nb, kernel, vol, params.continuity_density, res);

@@ -10,8 +10,10 @@
 //   D = A h |U|max dt  (capped at h^2 / 2, and |delta r_a| at 0.2 h),
 // with R = 0.2, n = 4 (the tensile-instability term that keeps pairs apart). The sums include the
 // ghosts (mirrors at walls, periodic copies), so a particle next to a wall has full support.
-// The boundaries: within the kernel support of a wall the wall-normal component is removed (no
-// shift through or towards a wall); a particle with a neighbour of another fluid shifts only along
+// The boundaries: at a wall the shift keeps its wall-normal component (the mirrors give full
+// support, so it is what holds the first row at half a spacing from the wall), shortened so that
+// no particle crosses the wall or comes nearer to it than half a spacing (one already nearer does
+// not come nearer); a particle with a neighbour of another fluid shifts only along
 // the interface (the component along the normal of the colour function's gradient is removed);
 // the particles of the inlet and outlet zones do not shift. Periodic sides wrap the shifted
 // positions.

@@ -87,8 +87,24 @@ TEST(ParticleShifting, NoneLeavesTheParticlesAlone) {
   EXPECT_EQ(ps.u, before.u);
 }
 
-// Mass and phase untouched, every particle stays inside the walled box, and within the support of
-// a wall the shift has no component normal to it.
+// No shift takes a particle through a wall of the unit box or nearer to it than the shift's
+// bound: half a spacing, or where it already was when it was nearer.
+
+void expect_no_approach_past_half_a_spacing(const Particles<2>& ps, const ShiftingResult<2>& res) {
+  for (std::size_t a = 0; a < ps.size(); ++a)
+    for (int k = 0; k < 2; ++k)
+      for (double wall : {0.0, 1.0}) {
+        const double before = std::abs(ps.r[a][k] - wall);
+        const double after = std::abs(ps.r[a][k] + res.shift[a][k] - wall);
+        const bool same_side = (ps.r[a][k] - wall) * (ps.r[a][k] + res.shift[a][k] - wall) > 0;
+        EXPECT_TRUE(same_side) << a;
+        EXPECT_GE(after, std::min(before, 0.5 * kDx) - 1e-15) << a << " axis " << k;
+      }
+}
+
+// Mass and phase untouched, every particle stays inside the walled box, no shift takes a particle
+// nearer a wall than half a spacing (or nearer than it was), and next to a wall the shift does
+// move particles along its normal: the mirrors give them full support.
 TEST(ParticleShifting, ConservesMassAndPhaseAndRespectsWalls) {
   const auto p = params();
   const CubicSpline<2> w(p.h);
@@ -98,13 +114,11 @@ TEST(ParticleShifting, ConservesMassAndPhaseAndRespectsWalls) {
   const Shifted s = shifts(p, ps, {}, w, t);
   ASSERT_GT(max_norm(s.res.shift), 1e-6);  // a disordered set does shift
   EXPECT_LE(max_norm(s.res.shift), 0.2 * p.h + 1e-15);
+  expect_no_approach_past_half_a_spacing(ps, s.res);
+  int normal_at_wall = 0;
   for (std::size_t a = 0; a < ps.size(); ++a)
-    for (int k = 0; k < 2; ++k) {
-      const double dist = std::min(ps.r[a][k], 1.0 - ps.r[a][k]);
-      if (dist < w.support()) {
-        EXPECT_EQ(s.res.shift[a][k], 0.0) << a;
-      }
-    }
+    if (ps.r[a][1] < kDx && std::abs(s.res.shift[a][1]) > 1e-3 * kDx) ++normal_at_wall;
+  EXPECT_GT(normal_at_wall, kN / 4);
   Neighbourhood<2> nb(p, w, t);
   nb.set_cell_bounds(Box<2>{Vec<2>::Constant(-w.support()), Vec<2>::Constant(1 + w.support())});
   shift_particles(ps, nb, w, p, 0.01, {});
@@ -114,6 +128,40 @@ TEST(ParticleShifting, ConservesMassAndPhaseAndRespectsWalls) {
   EXPECT_EQ(ps.id, before.id);
   for (const auto& x : ps.r) EXPECT_TRUE(p.domain.contains(x)) << x.transpose();
   EXPECT_FALSE(nb.current());
+}
+
+// The lattice next to a no-slip floor whose first row has sunk to a fifth of a spacing above it
+// (as the projection's wall-normal residual sinks it in the Rayleigh-Taylor box: a gap of 1.3
+// spacings above the row): shifting lifts the row back to half a spacing, the lattice's place,
+// and keeps the second row there too. Dropping the wall-normal part of the shift within the
+// support left the row on the floor.
+TEST(ParticleShifting, KeepsTheFirstRowsSpacingAtANoSlipWall) {
+  const auto p = params();
+  const CubicSpline<2> w(p.h);
+  StepTimings t;
+  Particles<2> ps;
+  for (int j = 0; j < kN; ++j)
+    for (int i = 0; i < kN; ++i) {
+      const double y = j == 0 ? 0.2 * kDx : (j + 0.5) * kDx;
+      ps.push_back(Vec<2>((i + 0.5) * kDx, y), Vec<2>::Zero(), kDx * kDx, 1.0, 0, j * kN + i);
+    }
+  Neighbourhood<2> nb(p, w, t);
+  nb.set_cell_bounds(Box<2>{Vec<2>::Constant(-w.support()), Vec<2>::Constant(1 + w.support())});
+  auto row_mean = [&](int j) {
+    double sum = 0;
+    for (int i = 0; i < kN; ++i) sum += ps.r[j * kN + i][1];
+    return sum / kN;
+  };
+  for (int step = 0; step < 100; ++step) {
+    for (auto& u : ps.u) u = Vec<2>(1.0, 0.0);  // the speed that sets the Fickian coefficient
+    nb.build(ps);
+    const auto res = particle_shifts(ps, nb, w, p, 0.01, {});
+    expect_no_approach_past_half_a_spacing(ps, res);
+    for (std::size_t a = 0; a < ps.size(); ++a) ps.r[a] += res.shift[a];
+  }
+  EXPECT_NEAR(row_mean(0), 0.5 * kDx, 0.05 * kDx);
+  EXPECT_NEAR(row_mean(1) - row_mean(0), kDx, 0.1 * kDx);
+  for (const auto& x : ps.r) EXPECT_GE(x[1], 0.2 * kDx);
 }
 
 // Momentum: with a uniform velocity (periodic box, so no mirror reverses it) the first-order
@@ -203,12 +251,24 @@ TEST(ParticleShifting, AtAWallAndAnInterfaceNeitherIsCrossed) {
   auto side = [](const Vec<2>& r) { return (r[1] - 2 * (r[0] - 0.4)) / std::sqrt(5.0); };
   for (std::size_t a = 0; a < ps.size(); ++a) ps.phase[a] = side(ps.r[a]) > 0 ? 1 : 0;
   const Shifted s = shifts(p, ps, {}, w, t);
+  expect_no_approach_past_half_a_spacing(ps, s.res);
+  const Vec<2> normal = Vec<2>(-2.0, 1.0) / std::sqrt(5.0);
   int checked = 0;
   for (std::size_t a = 0; a < ps.size(); ++a) {
     if (std::abs(side(ps.r[a])) > w.support()) continue;  // away from the interface
     if (ps.r[a][1] < w.support()) {                       // near the floor
-      EXPECT_EQ(s.res.shift[a][1], 0.0) << a;
-      ++checked;
+      Vec<2> colour = Vec<2>::Zero();                     // brute force, with the floor's mirrors
+      for (std::size_t b = 0; b < ps.size(); ++b)
+        for (double flip : {1.0, -1.0}) {
+          const Vec<2> rb(ps.r[b][0], flip * ps.r[b][1]);
+          const Vec<2> rab = ps.r[a] - rb;
+          if (ps.phase[b] != ps.phase[a] && rab.norm() < w.support())
+            colour += (ps.m[b] / ps.rho[b]) * w.gradient(rab, rab.norm());
+        }
+      if (colour.norm() > 0) {
+        EXPECT_NEAR(s.res.shift[a].dot(colour.normalized()), 0.0, 1e-15) << a;
+      }
+      checked += colour.norm() > 0 && std::abs(colour.normalized().dot(normal)) > 0.5;
     }
   }
   EXPECT_GT(checked, 2);
