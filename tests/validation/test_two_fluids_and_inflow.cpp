@@ -34,6 +34,27 @@ TEST(RayleighTaylor, PerturbationGrowsAtTheLinearRateAndTheInterfaceStaysSharp) 
   EXPECT_EQ(s.at("mass_drift_heavy"), 0.0);
   EXPECT_LT(s.at("volume_drift_light"), 0.01);
   EXPECT_LT(s.at("volume_drift_heavy"), 0.01);
+  // The first row at the no-slip floor keeps its lattice distance dx/2 from it and dx from the
+  // second row (the shift's wall-normal part holds it there; without it the row settled onto the
+  // floor, a gap of 1.7 dx above it).
+  const auto c = io::read_checkpoint(out / "checkpoint.h5");
+  const double dx = 0.025;
+  double sum1 = 0, sum2 = 0;
+  int n1 = 0, n2 = 0;
+  for (std::size_t a = 0; a < c.size(); ++a) {
+    const double y = c.r[2 * a + 1];
+    if (y < dx) {
+      sum1 += y;
+      ++n1;
+    } else if (y < 2 * dx) {
+      sum2 += y;
+      ++n2;
+    }
+  }
+  ASSERT_GT(n1, 0);
+  ASSERT_GT(n2, 0);
+  EXPECT_NEAR(sum1 / n1, 0.5 * dx, 0.1 * dx);
+  EXPECT_NEAR(sum2 / n2 - sum1 / n1, dx, 0.15 * dx);
 }
 
 TEST(RayleighTaylor, AFlatInterfaceDoesNotGrow) {
