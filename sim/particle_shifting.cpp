@@ -121,9 +121,9 @@ void constrain_shift(const Vec<D>& x, const Vec<D>& grad_colour, const SolverPar
       allowed[walls++] = std::max(0.0, dist - min_gap);
     }
   const double gn = grad_colour.norm();
-  const std::array<Vec<D>, D + 1> interface { gn > 0 ? Vec<D>(grad_colour / gn) : Vec<D>::Zero() };
-  const Vec<D> dr_free = project_out<D>(dr, interface, gn > 0 ? 1 : 0);
-  if (gn > 0) normals[walls] = interface[0];
+  const std::array<Vec<D>, D + 1> across{gn > 0 ? Vec<D>(grad_colour / gn) : Vec<D>::Zero()};
+  const Vec<D> dr_free = project_out<D>(dr, across, gn > 0 ? 1 : 0);
+  if (gn > 0) normals[walls] = across[0];
   const Vec<D> dr_wall = project_out<D>(dr, normals, walls + (gn > 0 ? 1 : 0));
   double t = 1.0;
   for (int i = 0; i < walls; ++i) {
