@@ -25,6 +25,9 @@
 namespace sph {
 
 template <int D>
+struct MomentumSum;  // sph_sums.hpp
+
+template <int D>
 class Solver {
  public:
   Solver(const SolverParams<D>& params, Particles<D> initial, double time = 0.0, long step = 0);
@@ -127,8 +130,10 @@ class Solver {
 
  private:
   // The parts of a step (eq. 4.2), in the order step() calls them.
-  void compute_accelerations();        // dU/dt at r^n, eq. (2.9), with the body force
-  void predict_velocities(double dt);  // U* = U^n + dt dU/dt, eq. (4.1)
+  void compute_accelerations();  // dU/dt at r^n, eq. (2.9), with the body force
+  void add_hydrostatic_consistent_forces(const MomentumSum<D>& momentum);  // its pair sums, wcsph
+                                                                           // under a weight
+  void predict_velocities(double dt);                            // U* = U^n + dt dU/dt, eq. (4.1)
   void move_particles(double dt, const std::vector<Vec<D>>& u);  // r~ = r^n + dt u
   // time.integrator = "midpoint": the two stages up to r~ (before the density correction).
   void midpoint_stages(double dt);
@@ -181,6 +186,11 @@ class Solver {
   double divergence_rms_of(const std::vector<double>& div) const;
 
   std::vector<Vec<D>> acc_;
+  // add_hydrostatic_consistent_forces: B_a, the full-support flags and the pressure-difference
+  // sums (work arrays).
+  std::vector<Eigen::Matrix<double, D, D>> moment_;
+  std::vector<std::int32_t> full_support_;
+  std::vector<Vec<D>> grad_p_;
   // The midpoint rule's r^n, U^n and U^{n+1/2} (work arrays, not state), and the mesh density rms
   // of its first stage (the state the step started from).
   std::vector<Vec<D>> r_start_, u_start_, u_half_;

@@ -6,6 +6,7 @@
 
 #include "kernel.hpp"
 
+#include <cstdint>
 #include <vector>
 
 namespace sph {
@@ -145,6 +146,62 @@ struct MomentumSum {
   void add(int a, int b, const Vec<D>& term) const {
     acc[a] += m[b] * term;
     if (static_cast<std::size_t>(b) < n_real) acc[b] -= m[a] * term;
+  }
+};
+
+// The first moment of the kernel gradient, B_a = sum_b V_b (x_b - x_a) (x) grad_a W_ab, V_b =
+// m_b / rho_b: the identity where the support is full and the particles uniform; its trace is the
+// divergence of the position (free_surface.hpp). sum_b V_b (f_b - f_a) grad_a W_ab = B_a^T grad f
+// for any linear f, so B_a^-T corrects that gradient to be exact for linear fields (Bonet & Lok
+// 1999's correction matrix).
+template <int D>
+struct GradientMoment {
+  const CubicSpline<D>& w;
+  const std::vector<double>& m;
+  const std::vector<double>& rho;
+  std::vector<Eigen::Matrix<double, D, D>>& moment;
+  std::size_t n_real;
+
+  void operator()(int a, int b, const Vec<D>& rab, double r) const {
+    // (x_b - x_a) (x) grad_a W_ab is the same for b's sum (both factors change sign).
+    const Eigen::Matrix<double, D, D> t = -rab * w.gradient(rab, r).transpose();
+    moment[a] += (m[b] / rho[b]) * t;
+    if (static_cast<std::size_t>(b) < n_real) moment[b] += (m[a] / rho[a]) * t;
+  }
+};
+
+// The momentum equation's pair terms with the pressure term of the particles with a full kernel
+// support (`full`) in difference form: their sum_b V_b (P_b - P_a) grad_a W_ab is accumulated in
+// `grad_p` (the solver corrects it by B_a^-T and adds - grad P_a / rho_a), the others keep the
+// symmetric form of eq. (2.9) (MomentumSum), whose P_a sum_b V_b grad_a W_ab is, at a free
+// surface, the push of the empty side at zero pressure.
+template <int D>
+struct DifferenceMomentumSum {
+  MomentumSum<D> sum;
+  const std::vector<std::int32_t>& full;  // per real particle
+  std::vector<Vec<D>>& grad_p;
+
+  void operator()(int a, int b, const Vec<D>& rab, double r) const {
+    const Vec<D> grad = sum.w.gradient(rab, r);
+    const Vec<D> visc = sum.viscous(a, b, r);
+    const auto& p = sum.p;
+    const auto& rho = sum.rho;
+    const auto& m = sum.m;
+    const Vec<D> symmetric = -(p[a] / (rho[a] * rho[a]) + p[b] / (rho[b] * rho[b])) * grad;
+    const Vec<D> difference = (p[b] - p[a]) * grad;  // the same for b: both factors change sign
+    if (full[a]) {
+      sum.acc[a] += m[b] * visc;
+      grad_p[a] += (m[b] / rho[b]) * difference;
+    } else {
+      sum.acc[a] += m[b] * (visc + symmetric);
+    }
+    if (static_cast<std::size_t>(b) >= sum.n_real) return;
+    if (full[b]) {
+      sum.acc[b] -= m[a] * visc;
+      grad_p[b] += (m[a] / rho[a]) * difference;
+    } else {
+      sum.acc[b] -= m[a] * (visc + symmetric);
+    }
   }
 };
 

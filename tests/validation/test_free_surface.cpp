@@ -80,6 +80,39 @@ TEST(FreeSurface, DeltaPlusShiftingEvensAJitteredTanksSurface) {
   EXPECT_LT(shifted.at("pressure_error_max"), 0.01);
   EXPECT_LT(shifted.at("speed_final"), 1e-3);
 }
+
+// wcsph with the continuity density (started hydrostatic), 20 x 20, to t = 3, with the case's
+// viscosity and without: the tank stays at rest. Before the hydrostatic-consistent pressure
+// gradient (solver.cpp, add_hydrostatic_consistent_forces) the square lattice's wall rows started
+// to move at t ~ 1 (a mode of the symmetric pressure term under the hydrostatic pressure, growing
+// at 7/s here with the viscosity, 12/s without): largest speed 5.9e-3 (g H)^(1/2) at t = 3, 0.012
+// on the way, pressure 1.6 % off. Measured when the test was written: 7.7e-5 and 0.67 % (viscous),
+// 1.7e-4 and 0.70 % (inviscid); the largest speed after t = 0.5 below 3e-4.
+TEST(FreeSurface, WcsphTankAtRestStaysAtRest) {
+  for (const char* nu : {"0.01", "0"}) {
+    const auto out = fresh_dir(std::string("tank-at-rest-wcsph-20-nu") + nu);
+    ASSERT_EQ(run_case("tank-at-rest.toml", out,
+                       {"particles.spacing=0.05", "time.end=3", "output.interval=0.1",
+                        "render.interval=0", "scheme.name=wcsph", "scheme.density=continuity",
+                        std::string("fluid.viscosity=") + nu}),
+              0);
+    const auto s = read_summary(out);
+    for (const char* k : {"pressure_error_max", "speed_final", "surface_spread"}) {
+      ASSERT_TRUE(s.count(k)) << k;
+      ::testing::Test::RecordProperty(std::string(k) + "_nu" + nu, std::to_string(s.at(k)));
+    }
+    EXPECT_LT(s.at("pressure_error_max"), 0.01) << nu;
+    EXPECT_LT(s.at("speed_final"), 1e-3) << nu;
+    EXPECT_LT(s.at("surface_spread"), 0.1) << nu;
+    // At rest all the way, not only at the end (the start's acoustic waves die out by t = 0.5).
+    const auto speed = io::read_csv(out / "tank_speed.csv");
+    ASSERT_GT(speed.rows.size(), 20u);
+    for (const auto& r : speed.rows)
+      if (r[0] >= 0.5) {
+        EXPECT_LT(r[1], 1e-3) << "nu = " << nu << ", t = " << r[0];
+      }
+  }
+}
 }  // namespace
 }  // namespace sph::testing
 
