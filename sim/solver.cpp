@@ -165,7 +165,8 @@ void Solver<D>::compute_accelerations() {
   const MomentumSum<D> momentum{
       kernel_,  nb_.u(), nb_.m(), nb_.rho(), nb_.p(),
       nb_.mu(), acc_,    n,       eta2,      scheme_->pressure_in_momentum()};
-  if (momentum.with_pressure && bounded_gravity(params_).squaredNorm() > 0)
+  if (momentum.with_pressure && params_.continuity_density &&
+      bounded_gravity(params_).squaredNorm() > 0)
     add_hydrostatic_consistent_forces(momentum);
   else if (momentum.with_pressure)
     nb_.for_each_pair(momentum);
@@ -190,31 +191,35 @@ void Solver<D>::compute_accelerations() {
   }
 }
 
-// wcsph under a weight: the particles with a full kernel support take the pressure gradient
-//   grad P_a = B_a^-T sum_b V_b (P_b - P_a) grad_a W_ab          (GradientMoment, Bonet & Lok),
-// exact for the hydrostatic (linear) pressure whatever the particles' arrangement; the others, at
-// a free surface, the symmetric form of eq. (2.9). Why: the symmetric form's (P_a + P_b) sum_b
-// grad_a W_ab is a stiffness of the positions proportional to the pressure, and on a square
-// lattice under the cubic spline (h = 1.3 dx) it is negative for the modes near k = (pi, pi) / dx,
-// which the continuity density and the pressure do not see (their SPH divergence vanishes): under
-// the hydrostatic pressure they grow at about 0.2 (g H)^(1/2) / dx from the floor up
-// (bench/results/history-surface.md, session 6).
+// wcsph with the continuity density under a weight: the particles with a full kernel support take
+// the pressure gradient
+//   grad P_a = B_a^-T sum_b V_b (P_b - P_a) grad_a W_ab        (HydrostaticMomentumSum),
+// exact for the hydrostatic (linear) pressure whatever the particles' arrangement; the others, in
+// the free surface's layer, the symmetric form of eq. (2.9), whose P_a sum_b V_b grad_a W_ab there
+// is the push of the empty side at zero pressure. Why: the symmetric form's P_a sum_b grad_a W_ab
+// is also a stiffness of the positions proportional to the pressure, and on a square lattice under
+// the cubic spline (h = 1.3 dx) it is negative near k = (pi, pi) / dx, where the SPH divergence
+// vanishes (the density and the pressure do not respond): under the hydrostatic pressure those
+// modes grow at about 0.2 (g H)^(1/2) / dx from the floor up (bench/results/history-surface.md,
+// session 6). Not with the summed density: its truncated sums clip the layer's pressure to zero
+// over 2h, not a linear field for the full rows below to take the gradient of.
 template <int D>
 void Solver<D>::add_hydrostatic_consistent_forces(const MomentumSum<D>& momentum) {
   const std::size_t n = ps_.size();
-  moment_.assign(n, Eigen::Matrix<double, D, D>::Zero());
-  nb_.for_each_pair(GradientMoment<D>{kernel_, nb_.m(), nb_.rho(), moment_, n});
-  full_support_.resize(n);
-  // Full: the support not truncated by a surface (free_surface.hpp) and B_a far from singular (B_a
-  // is near I there; a particle in a thin sheet is neither).
-  for (std::size_t a = 0; a < n; ++a)
-    full_support_[a] =
-        moment_[a].trace() >= kTruncatedDivergence * D && moment_[a].determinant() > 0.5 ? 1 : 0;
+  symmetric_.assign(n, Vec<D>::Zero());
   grad_p_.assign(n, Vec<D>::Zero());
-  nb_.for_each_pair(DifferenceMomentumSum<D>{momentum, full_support_, grad_p_});
+  moment_.assign(n, Eigen::Matrix<double, D, D>::Zero());
+  nb_.for_each_pair(HydrostaticMomentumSum<D>{momentum, symmetric_, grad_p_, moment_});
   const auto& rho = nb_.rho();
-  for (std::size_t a = 0; a < n; ++a)
-    if (full_support_[a]) acc_[a] -= moment_[a].transpose().inverse() * grad_p_[a] / rho[a];
+  for (std::size_t a = 0; a < n; ++a) {
+    // Full: the support not truncated by a surface (free_surface.hpp) and B_a far from singular
+    // (near I there; a particle in a thin sheet is neither).
+    const auto& b = moment_[a];
+    if (b.trace() >= kTruncatedDivergence * D && b.determinant() > 0.5)
+      acc_[a] -= b.transpose().inverse() * grad_p_[a] / rho[a];
+    else
+      acc_[a] += symmetric_[a];
+  }
 }
 
 template <int D>

@@ -131,8 +131,8 @@ class Solver {
  private:
   // The parts of a step (eq. 4.2), in the order step() calls them.
   void compute_accelerations();  // dU/dt at r^n, eq. (2.9), with the body force
-  void add_hydrostatic_consistent_forces(const MomentumSum<D>& momentum);  // its pair sums, wcsph
-                                                                           // under a weight
+  // Its pair sums for wcsph with the continuity density under a weight.
+  void add_hydrostatic_consistent_forces(const MomentumSum<D>& momentum);
   void predict_velocities(double dt);                            // U* = U^n + dt dU/dt, eq. (4.1)
   void move_particles(double dt, const std::vector<Vec<D>>& u);  // r~ = r^n + dt u
   // time.integrator = "midpoint": the two stages up to r~ (before the density correction).
@@ -186,11 +186,10 @@ class Solver {
   double divergence_rms_of(const std::vector<double>& div) const;
 
   std::vector<Vec<D>> acc_;
-  // add_hydrostatic_consistent_forces: B_a, the full-support flags and the pressure-difference
-  // sums (work arrays).
+  // add_hydrostatic_consistent_forces: the symmetric pressure terms, the pressure-difference sums
+  // and B_a (work arrays).
+  std::vector<Vec<D>> symmetric_, grad_p_;
   std::vector<Eigen::Matrix<double, D, D>> moment_;
-  std::vector<std::int32_t> full_support_;
-  std::vector<Vec<D>> grad_p_;
   // The midpoint rule's r^n, U^n and U^{n+1/2} (work arrays, not state), and the mesh density rms
   // of its first stage (the state the step started from).
   std::vector<Vec<D>> r_start_, u_start_, u_half_;

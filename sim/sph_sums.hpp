@@ -149,59 +149,37 @@ struct MomentumSum {
   }
 };
 
-// The first moment of the kernel gradient, B_a = sum_b V_b (x_b - x_a) (x) grad_a W_ab, V_b =
-// m_b / rho_b: the identity where the support is full and the particles uniform; its trace is the
-// divergence of the position (free_surface.hpp). sum_b V_b (f_b - f_a) grad_a W_ab = B_a^T grad f
-// for any linear f, so B_a^-T corrects that gradient to be exact for linear fields (Bonet & Lok
-// 1999's correction matrix).
+// The momentum equation's pair terms with the pressure term in two forms, for the solver to pick
+// per particle (Solver::add_hydrostatic_consistent_forces): the viscous term goes to `acc`, the
+// symmetric pressure term of eq. (2.9) to `symmetric`, and
+//   grad_p_a = sum_b V_b (P_b - P_a) grad_a W_ab,   B_a = sum_b V_b (x_b - x_a) (x) grad_a W_ab,
+// V_b = m_b / rho_b, which give B_a^-T grad_p_a, exact for a linear pressure (B_a^T grad P =
+// grad_p_a then; Bonet & Lok 1999's correction). B_a is the identity where the support is full
+// and the particles uniform; its trace is the divergence of the position (free_surface.hpp).
 template <int D>
-struct GradientMoment {
-  const CubicSpline<D>& w;
-  const std::vector<double>& m;
-  const std::vector<double>& rho;
-  std::vector<Eigen::Matrix<double, D, D>>& moment;
-  std::size_t n_real;
-
-  void operator()(int a, int b, const Vec<D>& rab, double r) const {
-    // (x_b - x_a) (x) grad_a W_ab is the same for b's sum (both factors change sign).
-    const Eigen::Matrix<double, D, D> t = -rab * w.gradient(rab, r).transpose();
-    moment[a] += (m[b] / rho[b]) * t;
-    if (static_cast<std::size_t>(b) < n_real) moment[b] += (m[a] / rho[a]) * t;
-  }
-};
-
-// The momentum equation's pair terms with the pressure term of the particles with a full kernel
-// support (`full`) in difference form: their sum_b V_b (P_b - P_a) grad_a W_ab is accumulated in
-// `grad_p` (the solver corrects it by B_a^-T and adds - grad P_a / rho_a), the others keep the
-// symmetric form of eq. (2.9) (MomentumSum), whose P_a sum_b V_b grad_a W_ab is, at a free
-// surface, the push of the empty side at zero pressure.
-template <int D>
-struct DifferenceMomentumSum {
+struct HydrostaticMomentumSum {
   MomentumSum<D> sum;
-  const std::vector<std::int32_t>& full;  // per real particle
+  std::vector<Vec<D>>& symmetric;
   std::vector<Vec<D>>& grad_p;
+  std::vector<Eigen::Matrix<double, D, D>>& moment;
 
   void operator()(int a, int b, const Vec<D>& rab, double r) const {
     const Vec<D> grad = sum.w.gradient(rab, r);
-    const Vec<D> visc = sum.viscous(a, b, r);
+    sum.add(a, b, sum.viscous(a, b, r));
     const auto& p = sum.p;
     const auto& rho = sum.rho;
     const auto& m = sum.m;
-    const Vec<D> symmetric = -(p[a] / (rho[a] * rho[a]) + p[b] / (rho[b] * rho[b])) * grad;
-    const Vec<D> difference = (p[b] - p[a]) * grad;  // the same for b: both factors change sign
-    if (full[a]) {
-      sum.acc[a] += m[b] * visc;
-      grad_p[a] += (m[b] / rho[b]) * difference;
-    } else {
-      sum.acc[a] += m[b] * (visc + symmetric);
-    }
+    const Vec<D> sym = -(p[a] / (rho[a] * rho[a]) + p[b] / (rho[b] * rho[b])) * grad;
+    // The same for b's sums: both factors change sign.
+    const Vec<D> difference = (p[b] - p[a]) * grad;
+    const Eigen::Matrix<double, D, D> t = -rab * grad.transpose();
+    symmetric[a] += m[b] * sym;
+    grad_p[a] += (m[b] / rho[b]) * difference;
+    moment[a] += (m[b] / rho[b]) * t;
     if (static_cast<std::size_t>(b) >= sum.n_real) return;
-    if (full[b]) {
-      sum.acc[b] -= m[a] * visc;
-      grad_p[b] += (m[a] / rho[a]) * difference;
-    } else {
-      sum.acc[b] -= m[a] * (visc + symmetric);
-    }
+    symmetric[b] -= m[a] * sym;
+    grad_p[b] += (m[a] / rho[a]) * difference;
+    moment[b] += (m[a] / rho[a]) * t;
   }
 };
 

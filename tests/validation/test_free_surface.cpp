@@ -87,7 +87,7 @@ TEST(FreeSurface, DeltaPlusShiftingEvensAJitteredTanksSurface) {
 // to move at t ~ 1 (a mode of the symmetric pressure term under the hydrostatic pressure, growing
 // at 7/s here with the viscosity, 12/s without): largest speed 5.9e-3 (g H)^(1/2) at t = 3, 0.012
 // on the way, pressure 1.6 % off. Measured when the test was written: 7.7e-5 and 0.67 % (viscous),
-// 1.7e-4 and 0.70 % (inviscid); the largest speed after t = 0.5 below 3e-4.
+// 1.7e-4 and 0.70 % (inviscid); the largest speed after t = 0.5 3.2e-4 and 4.3e-4.
 TEST(FreeSurface, WcsphTankAtRestStaysAtRest) {
   for (const char* nu : {"0.01", "0"}) {
     const auto out = fresh_dir(std::string("tank-at-rest-wcsph-20-nu") + nu);
