@@ -25,6 +25,9 @@
 namespace sph {
 
 template <int D>
+struct MomentumSum;  // sph_sums.hpp
+
+template <int D>
 class Solver {
  public:
   Solver(const SolverParams<D>& params, Particles<D> initial, double time = 0.0, long step = 0);
@@ -127,8 +130,10 @@ class Solver {
 
  private:
   // The parts of a step (eq. 4.2), in the order step() calls them.
-  void compute_accelerations();        // dU/dt at r^n, eq. (2.9), with the body force
-  void predict_velocities(double dt);  // U* = U^n + dt dU/dt, eq. (4.1)
+  void compute_accelerations();  // dU/dt at r^n, eq. (2.9), with the body force
+  // Its pair sums for wcsph with the continuity density under a weight.
+  void add_hydrostatic_consistent_forces(const MomentumSum<D>& momentum);
+  void predict_velocities(double dt);                            // U* = U^n + dt dU/dt, eq. (4.1)
   void move_particles(double dt, const std::vector<Vec<D>>& u);  // r~ = r^n + dt u
   // time.integrator = "midpoint": the two stages up to r~ (before the density correction).
   void midpoint_stages(double dt);
@@ -181,6 +186,10 @@ class Solver {
   double divergence_rms_of(const std::vector<double>& div) const;
 
   std::vector<Vec<D>> acc_;
+  // add_hydrostatic_consistent_forces: the symmetric pressure terms, the pressure-difference sums
+  // and B_a (work arrays).
+  std::vector<Vec<D>> symmetric_, grad_p_;
+  std::vector<Eigen::Matrix<double, D, D>> moment_;
   // The midpoint rule's r^n, U^n and U^{n+1/2} (work arrays, not state), and the mesh density rms
   // of its first stage (the state the step started from).
   std::vector<Vec<D>> r_start_, u_start_, u_half_;

@@ -6,6 +6,7 @@
 
 #include "kernel.hpp"
 
+#include <cstdint>
 #include <vector>
 
 namespace sph {
@@ -145,6 +146,40 @@ struct MomentumSum {
   void add(int a, int b, const Vec<D>& term) const {
     acc[a] += m[b] * term;
     if (static_cast<std::size_t>(b) < n_real) acc[b] -= m[a] * term;
+  }
+};
+
+// The momentum equation's pair terms with the pressure term in two forms, for the solver to pick
+// per particle (Solver::add_hydrostatic_consistent_forces): the viscous term goes to `acc`, the
+// symmetric pressure term of eq. (2.9) to `symmetric`, and
+//   grad_p_a = sum_b V_b (P_b - P_a) grad_a W_ab,   B_a = sum_b V_b (x_b - x_a) (x) grad_a W_ab,
+// V_b = m_b / rho_b, which give B_a^-T grad_p_a, exact for a linear pressure (B_a^T grad P =
+// grad_p_a then; Bonet & Lok 1999's correction). B_a is the identity where the support is full
+// and the particles uniform; its trace is the divergence of the position (free_surface.hpp).
+template <int D>
+struct HydrostaticMomentumSum {
+  MomentumSum<D> sum;
+  std::vector<Vec<D>>& symmetric;
+  std::vector<Vec<D>>& grad_p;
+  std::vector<Eigen::Matrix<double, D, D>>& moment;
+
+  void operator()(int a, int b, const Vec<D>& rab, double r) const {
+    const Vec<D> grad = sum.w.gradient(rab, r);
+    sum.add(a, b, sum.viscous(a, b, r));
+    const auto& p = sum.p;
+    const auto& rho = sum.rho;
+    const auto& m = sum.m;
+    const Vec<D> sym = -(p[a] / (rho[a] * rho[a]) + p[b] / (rho[b] * rho[b])) * grad;
+    // The same for b's sums: both factors change sign.
+    const Vec<D> difference = (p[b] - p[a]) * grad;
+    const Eigen::Matrix<double, D, D> t = -rab * grad.transpose();
+    symmetric[a] += m[b] * sym;
+    grad_p[a] += (m[b] / rho[b]) * difference;
+    moment[a] += (m[b] / rho[b]) * t;
+    if (static_cast<std::size_t>(b) >= sum.n_real) return;
+    symmetric[b] -= m[a] * sym;
+    grad_p[b] += (m[a] / rho[a]) * difference;
+    moment[b] += (m[a] / rho[a]) * t;
   }
 };
 
