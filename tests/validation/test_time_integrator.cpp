@@ -68,10 +68,12 @@ std::pair<double, double> differences(const std::string& case_file,
 }
 
 // Taylor-Green at 20 x 20, wcsph (c = 10), to t = 1/8 with the steps 1/512, 1/1024, 1/2048 (the
-// sound limit is 1/615).
-const std::vector<std::string> kTaylorGreen = {"particles.spacing=0.05", "scheme.name=wcsph",
-                                               "scheme.shifting=none", "time.end=0.125",
-                                               "output.interval=0.0625"};
+// sound limit is 1/615), from the perfect lattice (from the case's jittered start Euler's observed
+// order is 1.36, near this test's bound: the start's rearrangement enters the differences).
+const std::vector<std::string> kTaylorGreen = {
+    "particles.spacing=0.05", "particles.layout=\"lattice\"",
+    "scheme.name=wcsph",      "scheme.shifting=none",
+    "time.end=0.125",         "output.interval=0.0625"};
 
 double taylor_green_order(const std::string& integrator) {
   const auto [e1, e2] = differences("taylor-green.toml", kTaylorGreen, integrator, 1.0 / 512);
@@ -104,15 +106,16 @@ TEST(TimeIntegrator, MidpointHasTheSmallerTimeErrorWithTheProjection) {
 
 // The numerical viscosity of the Euler step's projection, of order U^2 dt (the projection shortens
 // each velocity it turns, sim/solver.cpp leapfrog_kick): Taylor-Green at Re 1000 (the case at
-// 50 x 50, projection-density with shifting) to t = 1 at time.cfl = 0.5. Measured when the test
-// was written: decay rate +127 % off -8 pi^2 nu with euler, +2.1 % with leapfrog (whose kick keeps
-// |U|); a leapfrog without the reflection (the Euler step) or with the projection at the half
-// step's velocity alone fails.
+// 50 x 50, projection-density with shifting, from the perfect lattice) to t = 1 at time.cfl = 0.5.
+// Measured when the test was written: decay rate +127 % off -8 pi^2 nu with euler, +2.1 % with
+// leapfrog (whose kick keeps |U|; from the jittered start +129 % and +3.4 %); a leapfrog without
+// the reflection (the Euler step) or with the projection at the half step's velocity alone fails.
 double taylor_green_re1000_rate_error(const std::string& integrator) {
   const auto out = fresh_dir("taylor-green-re1000-" + integrator);
   EXPECT_EQ(run_case("taylor-green.toml", out,
-                     {"fluid.viscosity=0.001", "time.end=1", "time.cfl=0.5", "output.vtu=false",
-                      "analysis.charts=false", "time.integrator=" + integrator}),
+                     {"fluid.viscosity=0.001", "particles.layout=\"lattice\"", "time.end=1",
+                      "time.cfl=0.5", "output.vtu=false", "analysis.charts=false",
+                      "time.integrator=" + integrator}),
             0);
   const double e = read_summary(out).at("decay_rate_error");
   ::testing::Test::RecordProperty(integrator + "_decay_rate_error", std::to_string(e));
