@@ -699,6 +699,12 @@ void build_time(const io::Config& cfg, Scene<D>& sc) {
                            "integrated once per step, so the midpoint stage would see rho^n): use "
                            "euler",
                            to_string(p.integrator)));
+  p.leapfrog_filter = cfg.get_float("time.leapfrog_filter");
+  if (p.leapfrog_filter > 0 && p.integrator != Integrator::Leapfrog)
+    case_error(cfg, "time.leapfrog_filter",
+               fmt::format("filters the leapfrog's projection, but time.integrator is {}: use "
+                           "leapfrog or leave it 0",
+                           to_string(p.integrator)));
   p.cfl_coefficient = cfg.get_float("time.cfl");
   p.viscous_coefficient = cfg.get_float("time.viscous");
   p.force_coefficient = cfg.get_float("time.body_force");

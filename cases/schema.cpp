@@ -402,6 +402,16 @@ void add_time(io::Schema& s) {
           "projected velocity at the particles' positions; without the numerical viscosity "
           "of order U^2 dt of euler's projection; the cost of euler (wcsph: as euler).",
           names_of(kIntegratorNames)))
+      .add(num("time.leapfrog_filter", defaults.leapfrog_filter, "",
+               "leapfrog only: the weight gamma of the previous step's source in the projection, "
+               "which then aims at div U^n = (gamma/2)(s^n - s^{n-1}) (s the divergence of "
+               "U^{n-1/2} + (dt/2) a at r^n): the reflection U^{n+1/2} = 2 U^n - U^{n-1/2} "
+               "flips the divergence a smooth field carries at every step and never damps it "
+               "(a two-step mode of the pressure); with gamma the mode shrinks by sqrt(gamma) "
+               "per step (gamma = 0.5: 0.71; stable for a projection that removes up to twice "
+               "the divergence, as euler's) and a steady source is unchanged. 0: the plain "
+               "leapfrog.",
+               0.0, false, 0.9))
       .add(num("time.dt", defaults.dt, "s",
                "Fixed time step; 0 chooses it every step from the stability limits.", 0.0))
       .add(num("time.cfl", defaults.cfl_coefficient, "", "dt <= cfl h / |U|max.", 0.0, true, 10.0))

@@ -247,6 +247,9 @@ class Writer {
     dataset_string(file, "rng_state", c.rng_state);
     dataset(file, "solver_state", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {c.solver_state.size()},
             c.solver_state.data());
+    if (!c.scheme_state.empty())
+      dataset(file, "scheme_state", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, {c.scheme_state.size()},
+              c.scheme_state.data());
 
     Handle parts(H5Gcreate2(file, "particles", H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
     if (!parts.ok()) fail("cannot create group '/particles'");
@@ -337,6 +340,8 @@ class Reader {
     c.case_text = dataset_string(file, "/", "case");
     c.rng_state = dataset_string(file, "/", "rng_state");
     c.solver_state = dataset<double>(file, "/", "solver_state", H5T_NATIVE_DOUBLE, H5T_FLOAT, {});
+    if (H5Lexists(file, "scheme_state", H5P_DEFAULT) > 0)
+      c.scheme_state = dataset<double>(file, "/", "scheme_state", H5T_NATIVE_DOUBLE, H5T_FLOAT, {});
 
     Handle parts = group(file, "particles");
     const auto un = static_cast<hsize_t>(n);

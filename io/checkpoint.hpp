@@ -20,6 +20,9 @@
 //     case                  string dataset (scalar): the fully resolved case, TOML text
 //     rng_state             string dataset (scalar): std::mt19937_64 state (operator<<), may be ""
 //     solver_state          float64 [k]: extra solver numbers (k may be 0)
+//     scheme_state          float64 [k]: what the pressure scheme carries between steps (the
+//                           leapfrog filter's source per mesh cell); only when not empty, absent
+//                           in older checkpoints (read as empty)
 //     particles/            group: a dataset per field of SPH_PARTICLE_FIELDS (sim/particles.hpp)
 //       position            float64 [n][dimension]
 //       velocity            float64 [n][dimension]
@@ -69,6 +72,7 @@ struct Checkpoint {
   std::int64_t next_id = 0;          // next id to hand out (inflow)
   std::string rng_state;             // textual state of std::mt19937_64 (operator<<), may be empty
   std::vector<double> solver_state;  // extra solver numbers needed bit-exactly, may be empty
+  std::vector<double> scheme_state;  // the pressure scheme's carried state, may be empty
   std::map<std::string, double> scalars;  // other named scalars (inlet state, counters)
   std::size_t size() const { return id.size(); }
 };

@@ -59,6 +59,7 @@ Checkpoint to_checkpoint(const SolverState<D>& state, const std::string& scene,
   });
   c.next_id = ps.size() ? *std::max_element(ps.id.begin(), ps.id.end()) + 1 : 0;
   c.scalars["wall_reflections"] = static_cast<double>(state.wall_reflections);
+  c.scheme_state = state.scheme_state;
   if (state.open_boundaries) {  // the inlet state: slots, mass counters, ids, random numbers
     const OpenBoundaryState& ob = *state.open_boundaries;
     c.solver_state = ob.slot_volume;
@@ -90,6 +91,7 @@ SolverState<D> state_from_checkpoint(const Checkpoint& c, const std::filesystem:
   state.step = c.step;
   state.last_dt = c.dt;
   state.wall_reflections = static_cast<long>(scalar_or_zero(c, "wall_reflections"));
+  state.scheme_state = c.scheme_state;
   if (!c.rng_state.empty()) {
     OpenBoundaryState ob;
     ob.slot_volume = c.solver_state;

@@ -43,7 +43,10 @@
 #include "walls.hpp"
 
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 
 namespace sph {
 
@@ -67,6 +70,7 @@ class MeshCorrections : public PressureScheme<D> {
     rho_n_.assign(mesh_.size(), multiphase_ ? 1.0 : c_.params.rho0);
     find_open_faces();
     if (c_.params.free_surface) surface_ = std::make_unique<SurfaceCells<D>>();
+    filter_ = c_.params.integrator == Integrator::Leapfrog && c_.params.leapfrog_filter > 0;
   }
 
   const AuxMesh<D>& mesh() const { return mesh_; }
@@ -129,6 +133,7 @@ class MeshCorrections : public PressureScheme<D> {
         body_divergence_.apply(mesh_, c_.ps, c_.bodies, c_.params, c_.kernel, c_.bodies.time(),
                                rhs_);
       if (open) balance_inflow(rhs_);
+      if (filter_) filter_leapfrog_source(pass, rhs_);
       if (surface_ && pass == 0) surface_->lift(mesh_, surface_value_, dt, rhs_);
       psi_.resize(mesh_.size());
       {
@@ -218,6 +223,18 @@ class MeshCorrections : public PressureScheme<D> {
   }
 
   long poisson_cg_iterations() const override { return cg_iterations_; }
+
+  // The leapfrog filter's previous source s^{n-1} (NaN at cells outside the fluid), empty before
+  // the first projection.
+  std::vector<double> carried_state() const override { return source_prev_; }
+  void restore_carried_state(const std::vector<double>& state) override {
+    if (!state.empty() && (!filter_ || state.size() != mesh_.size()))
+      throw std::invalid_argument(
+          "holds a leapfrog filter state of " + std::to_string(state.size()) +
+          " cells, but the scene's mesh has " + std::to_string(mesh_.size()) +
+          (filter_ ? " cells" : " cells and no time.leapfrog_filter"));
+    source_prev_ = state;
+  }
   // mesh_density_rms() of the state the last projection started from (0 before any).
   double step_start_mesh_density_rms() const override { return start_rms_; }
 
@@ -424,6 +441,33 @@ class MeshCorrections : public PressureScheme<D> {
     for (std::size_t c : inlet_cells_) q[c] += add;
   }
 
+  // time.leapfrog_filter = gamma. The leapfrog's kick U^{n+1/2} = 2 U^n - U^{n-1/2} turns the
+  // divergence e^n that U^{n-1/2} has at r^n into -e^n: for the smooth part of the divergence,
+  // which the projection removes in full, e^{n+1} = -e^n + dt D (D: its change by the move), a
+  // mode (-1)^n c that nothing damps: what each step adds to it stays (at a cylinder in a channel
+  // it reached the whole channel's flow rate, c_D alternating by +-20). Aiming the projection at
+  // div U^n = (gamma/2)(s^n - s^{n-1}), s the source at pass 0, gives e^{n+1} = -(1 - gamma) e^n -
+  // gamma e^{n-1} + dt D: the mode shrinks by sqrt(gamma) per step (for gamma >= 3 - 2 sqrt 2), a
+  // steady e = dt D / 2 is kept, and a projection that removes a fraction k of a mode's divergence
+  // stays stable for 0 < k < 2 at gamma = 1/2 (the plain leapfrog needs k <= 1; euler k < 2). Each
+  // pass aims at the same target.
+  void filter_leapfrog_source(int pass, std::vector<double>& q) {
+    const MeshGeometry<D>* g = mesh_.geometry();
+    auto fluid = [&](std::size_t c) { return !g || g->kind_of(c) == CellKind::Fluid; };
+    if (pass == 0) {
+      const double half = 0.5 * c_.params.leapfrog_filter;
+      filter_target_.assign(q.size(), 0.0);
+      if (source_prev_.size() == q.size())
+        for (std::size_t c = 0; c < q.size(); ++c)
+          if (fluid(c) && std::isfinite(source_prev_[c]))
+            filter_target_[c] = half * (q[c] - source_prev_[c]);
+      source_prev_.resize(q.size());
+      for (std::size_t c = 0; c < q.size(); ++c)
+        source_prev_[c] = fluid(c) ? q[c] : std::numeric_limits<double>::quiet_NaN();
+    }
+    for (std::size_t c = 0; c < q.size(); ++c) q[c] -= filter_target_[c];
+  }
+
   // The mesh faces on the open sides (fixed for the run): where balance_inflow samples the flux.
   struct OpenFace {
     int axis = 0, side = 0;
@@ -506,6 +550,9 @@ class MeshCorrections : public PressureScheme<D> {
   std::unique_ptr<SurfaceCells<D>> surface_;  // with a free surface only
   std::vector<double> fraction_;              // rho^n / rho0 per cell (free surface)
   std::vector<double> surface_value_;         // psi' / dt at the Empty cells (free surface)
+  bool filter_ = false;                       // time.leapfrog_filter > 0 with the leapfrog
+  std::vector<double> source_prev_;           // the filter's s^{n-1}
+  std::vector<double> filter_target_;         // its target divergence of U^n, per cell
 };
 
 }  // namespace sph

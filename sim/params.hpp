@@ -44,6 +44,9 @@ struct SolverParams {
 
   // The time integrator: the paper's Euler step or the second-order midpoint rule (solver.cpp).
   Integrator integrator = Integrator::Euler;
+  // time.leapfrog_filter: the weight gamma of the previous step's projection source in the
+  // leapfrog's projection (MeshCorrections::filter_leapfrog_source); 0: the plain leapfrog.
+  double leapfrog_filter = 0.0;
   double dt = 0.0;                // fixed time step; 0 picks it from the stability limits each step
   double velocity_scale = 0.0;    // expected |U|max (lid speed, ...), used by the CFL limit
   double cfl_coefficient = 0.25;  // dt <= 0.25 h / |U|max

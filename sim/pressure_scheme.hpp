@@ -13,6 +13,7 @@
 #include "step_timings.hpp"
 
 #include <memory>
+#include <vector>
 
 namespace sph {
 
@@ -65,6 +66,10 @@ class PressureScheme {
   // Numeric factorisations and conjugate-gradient iterations of the Poisson solves so far.
   virtual int poisson_factorisations() const { return 0; }
   virtual long poisson_cg_iterations() const { return 0; }
+  // What the scheme carries from one step to the next besides the particles (empty: nothing), for
+  // an exact restart; restore_carried_state throws std::invalid_argument if it does not fit.
+  virtual std::vector<double> carried_state() const { return {}; }
+  virtual void restore_carried_state(const std::vector<double>& /*state*/) {}
 };
 
 }  // namespace sph

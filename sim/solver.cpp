@@ -259,12 +259,17 @@ void Solver<D>::midpoint_stages(double dt) {
 // The kick of the leapfrog, - dt grad P^n / rho about the mid velocity U^n, keeps |U| (the
 // reflection of U^{n-1/2} + (dt/2) a in the constraint), and is second order in dt. The pressure
 // is P^n, that of the half-step projection. Zone particles keep their zone velocity.
+// The first step of a run starts the leapfrog with the half kick U^{1/2} = P(r^0)[U^0 + (dt/2) a]:
+// the particles hold U^0, not U^{-1/2}, and reflecting U^0 (a fluid at rest beside a prescribed
+// inflow, say) would double the impulsive start's potential flow, a two-step mode of the size of
+// the flow itself.
 template <int D>
 void Solver<D>::leapfrog_kick(double dt) {
   u_start_ = ps_.u;  // U^{n-1/2}
   compute_accelerations();
   predict_velocities(0.5 * dt);
   scheme_->correct_velocity(0.5 * dt);  // ps_.u = U^n, ps_.p = P^n
+  if (step_ == 0) return;
   const std::size_t n = ps_.size();
   const bool open = !open_.empty();
 #pragma omp parallel for schedule(static) if (n >= kStreamingThreshold)
@@ -602,6 +607,11 @@ template <int D>
 Solver<D>::Solver(const SolverParams<D>& params, SolverState<D> state)
     : Solver(params, std::move(state.particles), state.time, state.step) {
   restore_counters(state.last_dt, state.wall_reflections);
+  try {
+    scheme_->restore_carried_state(state.scheme_state);
+  } catch (const std::invalid_argument& e) {
+    throw StateMismatch(StateMismatch::Reason::SchemeState, e.what());
+  }
   if (!has_open_boundaries()) return;
   if (!state.open_boundaries || state.open_boundaries->rng.empty())
     throw StateMismatch(StateMismatch::Reason::NoOpenBoundaryState,
@@ -621,6 +631,7 @@ SolverState<D> Solver<D>::state() const {
   s.step = step_;
   s.last_dt = last_dt_;
   s.wall_reflections = wall_reflections_;
+  s.scheme_state = scheme_->carried_state();
   if (has_open_boundaries()) s.open_boundaries = open_boundary_state();
   return s;
 }

@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace sph {
 
@@ -21,6 +22,8 @@ struct SolverState {
   long wall_reflections = 0;  // particles reflected back into the domain since the start
   // The state of the inlets and outlets; empty for a scene without open boundaries.
   std::optional<OpenBoundaryState> open_boundaries;
+  // What the pressure scheme carries between steps (PressureScheme::carried_state; empty: none).
+  std::vector<double> scheme_state;
 };
 
 // Thrown by the Solver constructor from a state when a saved state cannot continue the run of the
@@ -28,7 +31,7 @@ struct SolverState {
 // fit the scene's.
 class StateMismatch : public std::runtime_error {
  public:
-  enum class Reason { NoOpenBoundaryState, OpenBoundaryState };
+  enum class Reason { NoOpenBoundaryState, OpenBoundaryState, SchemeState };
   StateMismatch(Reason reason, const std::string& what)
       : std::runtime_error(what), reason(reason) {}
   Reason reason;

@@ -48,6 +48,7 @@ void check_exact_restart(const std::string& case_file, std::vector<std::string> 
   EXPECT_TRUE(same_bits(a.p, b.p)) << "pressures";
   EXPECT_TRUE(same_bits(a.id, b.id)) << "ids";
   EXPECT_TRUE(same_bits(a.solver_state, b.solver_state)) << "inlet slots";
+  EXPECT_TRUE(same_bits(a.scheme_state, b.scheme_state)) << "scheme state";
   EXPECT_EQ(a.next_id, b.next_id);
   EXPECT_EQ(a.rng_state, b.rng_state);
   EXPECT_EQ(a.scalars, b.scalars);
@@ -122,6 +123,10 @@ TEST(Restart, LeapfrogIntegratorIsBitIdentical) {
   check_exact_restart(
       "channel-inflow.toml",
       {"particles.spacing=0.05", "output.interval=0.05", "time.integrator=leapfrog"}, 20);
+  // time.leapfrog_filter: the previous step's projection source is restart state (scheme_state).
+  check_exact_restart(
+      "cylinder-re100.toml",
+      {"output.interval=0.01", "time.integrator=leapfrog", "time.leapfrog_filter=0.5"}, 10);
 }
 
 TEST(Restart, CheckpointOfAnotherSceneOrCorruptIsRefused) {

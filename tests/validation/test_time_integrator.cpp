@@ -16,8 +16,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -122,6 +125,55 @@ double taylor_green_re1000_rate_error(const std::string& integrator) {
 TEST(TimeIntegrator, LeapfrogHasNoNumericalViscosityOfTheProjection) {
   EXPECT_LT(std::abs(taylor_green_re1000_rate_error("leapfrog")), 0.1);
   EXPECT_GT(taylor_green_re1000_rate_error("euler"), 0.5);
+}
+
+// The leapfrog's two-step mode with an inlet and an outlet (sim/solver.cpp leapfrog_kick,
+// sim/mesh_corrections.hpp filter_leapfrog_source): the kinetic energy's alternating part,
+// rms over t > 0.5 of (KE^{n+1} - 2 KE^n + KE^{n-1}) / 4, over its mean, on the channel with a plug
+// inflow at dx = 0.05 to t = 2. Measured when the test was written: euler 1.67e-3; leapfrog before
+// the half-kick start 2.62e-2 (the reflection of the fluid at rest doubled the impulsive start),
+// with it 3.6e-3, with time.leapfrog_filter = 0.5 2.1e-3.
+double kinetic_energy_alternation(const std::vector<std::string>& extra) {
+  std::string tag;
+  for (const auto& kv : extra) tag += fmt::format("-{}", kv.substr(kv.find('=') + 1));
+  const auto out = fresh_dir("two-step-mode" + tag);
+  std::vector<std::string> args = {"particles.spacing=0.05", "time.end=2", "output.vtu=false",
+                                   "analysis.charts=false"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  EXPECT_EQ(run_case("channel-inflow.toml", out, args), 0);
+  std::ifstream in(out / "diagnostics.csv");
+  std::string line;
+  std::getline(in, line);  // step,time,dt,kinetic_energy,...
+  std::vector<double> t, ke;
+  while (std::getline(in, line)) {
+    std::istringstream row(line);
+    std::string step, time, dt, k;
+    std::getline(row, step, ',');
+    std::getline(row, time, ',');
+    std::getline(row, dt, ',');
+    std::getline(row, k, ',');
+    t.push_back(std::stod(time));
+    ke.push_back(std::stod(k));
+  }
+  double sum = 0, mean = 0, count = 0;
+  for (std::size_t i = 1; i + 1 < ke.size(); ++i) {
+    if (t[i] <= 0.5) continue;
+    const double d = (ke[i + 1] - 2.0 * ke[i] + ke[i - 1]) / 4.0;
+    sum += d * d;
+    mean += ke[i];
+    count += 1;
+  }
+  EXPECT_GT(count, 100);
+  return std::sqrt(sum / std::max(count, 1.0)) / (mean / std::max(count, 1.0));
+}
+
+TEST(TimeIntegrator, LeapfrogWithAnInletHasNoTwoStepMode) {
+  const double euler = kinetic_energy_alternation({"time.integrator=euler"});
+  const double leapfrog = kinetic_energy_alternation({"time.integrator=leapfrog"});
+  const double filtered =
+      kinetic_energy_alternation({"time.integrator=leapfrog", "time.leapfrog_filter=0.5"});
+  EXPECT_LT(leapfrog, 4.0 * euler) << "leapfrog " << leapfrog << ", euler " << euler;
+  EXPECT_LT(filtered, 1.6 * euler) << "filtered " << filtered << ", euler " << euler;
 }
 
 TEST(TimeIntegrator, MidpointIsRefusedWithOpenBoundaries) {
