@@ -399,8 +399,8 @@ void add_time(io::Schema& s) {
           "outlet sides. leapfrog (Stormer-Verlet, second order): the particles carry the "
           "half-step "
           "velocity U^{n+1/2} = 2 U^n - U^{n-1/2}, with U^n = P(r^n)[U^{n-1/2} + (dt/2) a] the "
-          "projected velocity at the particles' positions (the first step: U^{1/2} = U^0 "
-          "projected); without the numerical viscosity "
+          "projected velocity at the particles' positions (with inlets or outlets the first "
+          "step is the projected half kick); without the numerical viscosity "
           "of order U^2 dt of euler's projection; the cost of euler (wcsph: as euler).",
           names_of(kIntegratorNames)))
       .add(num("time.leapfrog_filter", defaults.leapfrog_filter, "",

@@ -259,17 +259,18 @@ void Solver<D>::midpoint_stages(double dt) {
 // The kick of the leapfrog, - dt grad P^n / rho about the mid velocity U^n, keeps |U| (the
 // reflection of U^{n-1/2} + (dt/2) a in the constraint), and is second order in dt. The pressure
 // is P^n, that of the half-step projection. Zone particles keep their zone velocity.
-// The first step of a run starts the leapfrog with the half kick U^{1/2} = P(r^0)[U^0 + (dt/2) a]:
-// the particles hold U^0, not U^{-1/2}, and reflecting U^0 (a fluid at rest beside a prescribed
-// inflow, say) would double the impulsive start's potential flow, a two-step mode of the size of
-// the flow itself.
+// With inlets or outlets the first step of a run is the half kick U^{1/2} = P(r^0)[U^0 + (dt/2) a]:
+// there U^0 (a fluid at rest beside a prescribed inflow) is far from divergence free, and
+// reflecting it would double the impulsive start's potential flow, a two-step mode of the size of
+// the flow itself. In a closed domain the reflection starts from U^{-1/2} = U^0 (measured on the
+// Rayleigh-Taylor case, the half kick raised the mixing fraction from 0.0075 to 0.0100).
 template <int D>
 void Solver<D>::leapfrog_kick(double dt) {
   u_start_ = ps_.u;  // U^{n-1/2}
   compute_accelerations();
   predict_velocities(0.5 * dt);
   scheme_->correct_velocity(0.5 * dt);  // ps_.u = U^n, ps_.p = P^n
-  if (step_ == 0) return;
+  if (step_ == 0 && !open_.empty()) return;
   const std::size_t n = ps_.size();
   const bool open = !open_.empty();
 #pragma omp parallel for schedule(static) if (n >= kStreamingThreshold)
