@@ -4,12 +4,16 @@
 // From the forces on the body analysis.body names (or the only one) (sim/bodies.hpp; c = 2 F /
 // (rho0 U^2 D) with the body's reference speed U = U_mean and length D) and the pressure difference
 // dp = p(front) - p(back) at the cylinder's front and back points on its axis, on the surface (the
-// particles' pressure extrapolated to the point by a linear moving least-squares fit, second order;
-// beside it as dp_shepard the Shepard interpolant of eq. 2.2, as dp_quadratic a quadratic fit over
-// 3h, and as dp_clear_linear / dp_clear_quadratic fits of the particles more than dx off the
-// surface, over 3h and 4h: their spread is the evaluation's share of dp's error), every step whose
-// dt is the run's automatic one (a step shortened to land on an output instant gives the
-// non-incremental projection's pressure for another dt, so it is left out). Over the last third of
+// projection's pressure read from the auxiliary mesh by a linear fit of the full cells within two
+// cells, Solver::mesh_pressure, second order: from the same field, the particles' pressure
+// extrapolated to the point over 2h gave dp 5 % / 2.3 % lower at D/dx 10 / 20, history-bodies.md;
+// with wcsph, that particles' fit). Beside it, from the particles: as dp_particles their pressure
+// extrapolated to the point by a linear moving least-squares fit over 2h, as dp_shepard the
+// Shepard interpolant of eq. 2.2, as dp_quadratic a quadratic fit over 3h, and as dp_clear_linear /
+// dp_clear_quadratic fits of the particles more than dx off the surface, over 3h and 4h), every
+// step whose dt is the run's automatic one and follows a step of that dt (a step shortened to land
+// on an output instant gives the non-incremental projection's pressure for another dt, and the step
+// after it a pressure 35 % low at D/dx 10: both are left out). Over the last third of
 // the run: the means of c_D, c_L and dp, the standard deviation of c_D, and from the coefficients
 // averaged over windows of D / (2U) (the step-to-step noise taken out) the largest c_D and c_L.
 // Where the lift oscillates (its smoothed range above 0.5), per full lift period (between upward
@@ -99,18 +103,22 @@ class Cylinder final : public Analysis<2> {
 
   void on_step(const Solver<2>& s) override {
     if (s.bodies().forces().empty()) return;
-    // Only the steps of the automatic time step (see the header).
-    if (s.last_dt() < 0.9 * s.next_dt()) return;
+    // Only the steps of the automatic time step that follow one (see the header).
+    const double before = previous_dt_;
+    previous_dt_ = s.last_dt();
+    if (s.last_dt() < 0.9 * s.next_dt() || before < 0.9 * s.last_dt()) return;
     const Vec<2> f = s.bodies().forces()[body_].total();
     const double q = 0.5 * sc_.params.rho0 * u_ * u_ * d_;
     const double h = sc_.params.h;
     auto diff = [&](auto&& at) { return at(front_) - at(back_); };
-    rows_.push_back({s.time(), f[0] / q, f[1] / q,
-                     diff([&](const Vec<2>& x) { return pressure(s, x); }),
+    const double particles = diff([&](const Vec<2>& x) { return fitted<3>(s, x, 2.0 * h); });
+    const double mesh = diff([&](const Vec<2>& x) { return s.mesh_pressure(x); });
+    rows_.push_back({s.time(), f[0] / q, f[1] / q, std::isnan(mesh) ? particles : mesh,
                      diff([&](const Vec<2>& x) { return shepard(s, x); }),
                      diff([&](const Vec<2>& x) { return fitted<6>(s, x, 3.0 * h); }),
                      diff([&](const Vec<2>& x) { return fitted<3>(s, x, 3.0 * h, spacing_); }),
-                     diff([&](const Vec<2>& x) { return fitted<6>(s, x, 4.0 * h, spacing_); })});
+                     diff([&](const Vec<2>& x) { return fitted<6>(s, x, 4.0 * h, spacing_); }),
+                     particles});
   }
 
   AnalysisResult finish(const Solver<2>&, const std::filesystem::path& out) override;
@@ -168,16 +176,16 @@ class Cylinder final : public Analysis<2> {
     if (!(m.a(0, 0) > 0) || ldlt.info() != Eigen::Success || ldlt.rcond() < 1e-12) return NAN;
     return ldlt.solve(m.b)(0);
   }
-  double pressure(const Solver<2>& s, const Vec<2>& x) const {
-    return fitted<3>(s, x, 2.0 * sc_.params.h);
-  }
 
   const Scene<2>& sc_;
   std::size_t body_ = 0;
   double u_ = 1, d_ = 1, re_ = 0;
   Vec<2> front_, back_;
   double spacing_ = 0;
-  std::vector<std::vector<double>> rows_;  // time, c_D, c_L, dp, dp_shepard, dp_quadratic, ...
+  double previous_dt_ = 0;  // the dt of the step before the last
+  // time, c_D, c_L, dp, dp_shepard, dp_quadratic, dp_clear_linear, dp_clear_quadratic,
+  // dp_particles
+  std::vector<std::vector<double>> rows_;
 };
 
 // The rows' coefficients averaged over a centred window of `width` in time: the pair-force estimate
@@ -319,8 +327,8 @@ AnalysisResult Cylinder::finish(const Solver<2>&, const std::filesystem::path& o
   dp /= n;
   dp_shepard /= n;
   // The other estimators of dp (columns 5 on), means over the window.
-  const char* more[] = {"dp_quadratic", "dp_clear_linear", "dp_clear_quadratic"};
-  for (std::size_t k = 0; k < 3; ++k) {
+  const char* more[] = {"dp_quadratic", "dp_clear_linear", "dp_clear_quadratic", "dp_particles"};
+  for (std::size_t k = 0; k < 4; ++k) {
     double sum = 0;
     for (const auto& w : win) sum += w[5 + k];
     r.figures[more[k]] = sum / n;
@@ -381,9 +389,9 @@ AnalysisResult Cylinder::finish(const Solver<2>&, const std::filesystem::path& o
     io::write_csv(out / "cylinder_comparison.csv",
                   {"row", "sph", "reference", "lower_1996", "upper_1996", "rel_error"}, table);
   r.summary.push_back(fmt::format(
-      "cylinder over t >= {:.3g}: c_D = {:.5g} (std {:.3g}), c_L = {:.4g}, dp = {:.5g} (Shepard "
-      "{:.5g}, quadratic {:.5g}){}",
-      t_from, cd, cd_std, cl, dp, dp_shepard, r.figures["dp_quadratic"],
+      "cylinder over t >= {:.3g}: c_D = {:.5g} (std {:.3g}), c_L = {:.4g}, dp = {:.5g} (from the "
+      "particles: linear {:.5g}, Shepard {:.5g}, quadratic {:.5g}){}",
+      t_from, cd, cd_std, cl, dp, r.figures["dp_particles"], dp_shepard, r.figures["dp_quadratic"],
       std::isnan(st) ? std::string()
                      : fmt::format(", over {} lift periods St = {:.4g} +- {:.2g}, c_D_max = {:.4g} "
                                    "+- {:.2g}, c_L_max = {:.4g} +- {:.2g} (standard errors)",

@@ -23,7 +23,9 @@
 // with cholmod_solve2.
 #include "aux_mesh.hpp"
 
+#include "kernel.hpp"
 #include "ldl_solve.hpp"
+#include "mls.hpp"
 
 #include <cholmod.h>
 
@@ -151,6 +153,42 @@ double AuxMesh<D>::interpolate_in_geometry(std::span<const double> field,
   });
   if (kept == all) return sum;
   return kept > 0.0 ? sum * all / kept : 0.0;
+}
+
+template <int D>
+double AuxMesh<D>::fitted_value(std::span<const double> field, const Vec<D>& x, int reach) const {
+  // The cells whose centres lie within (reach + 1/2) cells of x along every axis.
+  const double radius = reach + 0.5;
+  std::array<int, D> lo{}, n{};
+  int total = 1;
+  for (int k = 0; k < D; ++k) {
+    const double s = (x[k] - domain_.lo[k]) * inv_dx_[k] - 0.5;  // in cells from the first centre
+    lo[k] = std::max(0, static_cast<int>(std::ceil(s - radius)));
+    n[k] = std::max(0, std::min(n_[k] - 1, static_cast<int>(std::floor(s + radius))) - lo[k] + 1);
+    total *= n[k];
+  }
+  const CubicSpline<D> kernel(0.5);  // support 1, at the distance in cells / radius
+  const double scale = 1.0 / radius;
+  MlsMoments<D> m;
+  for (int i = 0; i < total; ++i) {
+    std::array<int, D> at{};
+    int rem = i;
+    for (int k = 0; k < D; ++k) {
+      at[k] = lo[k] + rem % n[k];
+      rem /= n[k];
+    }
+    const std::size_t c = index(at);
+    // Full cells only: a cut cell's value stands for its fluid part rather than for its centre,
+    // and its source, divided by its small fluid volume, is the noisiest.
+    if (geometry_ && (geometry_->kind_of(c) == CellKind::Solid || geometry_->volume_of(c) < 1.0))
+      continue;
+    const Vec<D> d = centre(c) - x;
+    double r2 = 0.0;  // in cells
+    for (int k = 0; k < D; ++k) r2 += d[k] * d[k] * inv_dx_[k] * inv_dx_[k];
+    const double w = kernel.value(scale * std::sqrt(r2));
+    if (w > 0) m.add(d, w, field[c]);
+  }
+  return m.value(1e-12);
 }
 
 template <int D>

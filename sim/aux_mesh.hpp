@@ -71,6 +71,14 @@ class AuxMesh {
   // periodic side periodically, and towards a Dirichlet face linearly to zero on the face (zero
   // beyond it).
   double interpolate(std::span<const double> field, const Vec<D>& x) const;
+  // Value of a cell field at a point by a linear least-squares fit (sim/mls.hpp) of the values at
+  // the centres of the cells within reach + 1/2 cells of the point, except the Solid and the
+  // cut ones (the full cells of a geometry), weighted by
+  // the cubic spline of support (reach + 1/2) cells: exact for a linear field, so second order next
+  // to a body, where interpolate() continues the field constantly into the Solid cells (first order
+  // where its normal derivative is not zero: the pressure's at a no-slip surface). Periodic sides
+  // are not wrapped. NaN without a fit (fewer than D + 1 cells).
+  double fitted_value(std::span<const double> field, const Vec<D>& x, int reach = 2) const;
   // Gradient of a cell field at a point, second order in the interior, with the zero normal
   // derivative at walls and periodic continuation at periodic sides.
   // It interpolates the face-normal differences (phi_{i+1} - phi_i) / dx of each axis linearly

@@ -140,6 +140,8 @@ class MeshCorrections : public PressureScheme<D> {
         for (std::size_t c = 0; c < mesh_.size(); ++c)
           if (!surface_->fluid(c)) psi_[c] = dt * surface_value_[c];
       PartTimer timer(c_.timings, StepPart::MeshToParticles);
+      if (pass == 0) pressure_cells_.assign(mesh_.size(), 0.0);
+      for (std::size_t c = 0; c < mesh_.size(); ++c) pressure_cells_[c] += to_pressure * psi_[c];
 #pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
       for (std::size_t a = 0; a < n; ++a) {
         double psi_a = 0;  // psi at the particle, with the flux (same mesh brackets)
@@ -218,6 +220,14 @@ class MeshCorrections : public PressureScheme<D> {
   }
 
   long poisson_cg_iterations() const override { return cg_iterations_; }
+  // dP1 of the last projection at x with its hydrostatic part, as the particles' (correct_velocity)
+  // but read from the cells: next to a body, a linear fit instead of the constant continuation
+  // into the body that the particles' interpolation makes.
+  double mesh_pressure(const Vec<D>& x) const override {
+    if (pressure_cells_.empty()) return NAN;
+    const Vec<D> rho_g = c_.params.rho0 * hydrostatic_gravity();
+    return mesh_.fitted_value(pressure_cells_, x) + rho_g.dot(x - c_.params.domain.lo);
+  }
   // mesh_density_rms() of the state the last projection started from (0 before any).
   double step_start_mesh_density_rms() const override { return start_rms_; }
 
@@ -494,12 +504,13 @@ class MeshCorrections : public PressureScheme<D> {
   std::vector<Vec<D>> u_div_;
   MeshSums<D> sums_;
   BodyDivergence<D> body_divergence_;
-  std::uint64_t bins_version_ = 0;   // the neighbourhood's version() the bins were sorted at
-  std::uint64_t rho_n_version_ = 0;  // ... and rho_n_ was computed at
-  long cg_iterations_ = 0;           // PCG iterations of all solves so far
-  bool geometry_set_ = false;        // the bodies' geometry is on the mesh ...
-  double geometry_time_ = -1.0;      // ... at the bodies' poses of this time
-  double start_rms_ = 0;             // rho_n_rms() at the last projection's start
+  std::vector<double> pressure_cells_;  // dP1 of the last projection at the cell centres
+  std::uint64_t bins_version_ = 0;      // the neighbourhood's version() the bins were sorted at
+  std::uint64_t rho_n_version_ = 0;     // ... and rho_n_ was computed at
+  long cg_iterations_ = 0;              // PCG iterations of all solves so far
+  bool geometry_set_ = false;           // the bodies' geometry is on the mesh ...
+  double geometry_time_ = -1.0;         // ... at the bodies' poses of this time
+  double start_rms_ = 0;                // rho_n_rms() at the last projection's start
   std::vector<OpenFace> inlet_faces_, outlet_faces_;
   std::vector<std::size_t> inlet_cells_;
   std::vector<Vec<D>> outlet_points_, outlet_u_;

@@ -12,6 +12,7 @@
 #include "particles.hpp"
 #include "step_timings.hpp"
 
+#include <cmath>
 #include <memory>
 
 namespace sph {
@@ -62,6 +63,9 @@ class PressureScheme {
   virtual double mesh_density_rms() { return 0.0; }
   virtual double step_start_mesh_density_rms() const { return 0.0; }
   virtual double mesh_divergence_rms() { return 0.0; }
+  // The pressure of the last projection (3.4) at x, read from the mesh (AuxMesh::fitted_value);
+  // NaN for a scheme without the mesh or before any projection.
+  virtual double mesh_pressure(const Vec<D>& /*x*/) const { return NAN; }
   // Numeric factorisations and conjugate-gradient iterations of the Poisson solves so far.
   virtual int poisson_factorisations() const { return 0; }
   virtual long poisson_cg_iterations() const { return 0; }

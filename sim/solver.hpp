@@ -117,6 +117,11 @@ class Solver {
   // Conjugate-gradient iterations of the variable-coefficient Poisson solves so far.
   long poisson_cg_iterations() const;
 
+  // The pressure of the last projection (3.4) at x read from the auxiliary mesh, by a linear fit of
+  // the cells next to x (second order next to a body, unlike the particles' pressure there, which
+  // the mesh continues constantly into the body); NaN for wcsph.
+  double mesh_pressure(const Vec<D>& x) const { return scheme_->mesh_pressure(x); }
+
   // Number of real-particle neighbours within the support, per particle (for `sph check`).
   std::vector<int> neighbour_counts() const;
 

@@ -6,8 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <utility>
+#include <vector>
 
 namespace sph {
 namespace {
@@ -128,6 +132,51 @@ TEST(BodyGeometry, CircularHoleManufacturedSolutionConverges) {
   EXPECT_GT(order_surface, 1.5);
   EXPECT_LT(mean320, surface320 / 3.0);
   EXPECT_LT(mean320, 1e-3);
+}
+
+// The largest errors, at 256 points of the hole's surface, of a field sampled at the cell centres
+// and read there by AuxMesh::interpolate (the Solid corners dropped: a constant continuation into
+// the body) and by AuxMesh::fitted_value (a linear fit of the full cells).
+template <class F>
+std::pair<double, double> surface_read_errors(int n, F f) {
+  const Manufactured m;
+  AuxMesh<2> mesh(Box<2>{}, 1.0 / n, {false, false});
+  mesh.set_geometry(solid_geometry<2>(mesh, [&](const Vec<2>& x) { return -m.distance(x); }));
+  std::vector<double> v(mesh.size());
+  for (std::size_t c = 0; c < mesh.size(); ++c) v[c] = f(mesh.centre(c));
+  double interpolated = 0, fitted = 0;
+  for (int k = 0; k < 256; ++k) {
+    const double a = 2.0 * kPi * (k + 0.5) / 256;
+    const Vec<2> x = m.c + m.R * Vec<2>(std::cos(a), std::sin(a));
+    interpolated = std::max(interpolated, std::abs(mesh.interpolate(v, x) - f(x)));
+    fitted = std::max(fitted, std::abs(mesh.fitted_value(v, x) - f(x)));
+  }
+  return {interpolated, fitted};
+}
+
+// The pressure at a no-slip surface has a normal derivative (dp/dn = rho nu (lap u).n): read on
+// the surface from the cells, the constant continuation is first order, the linear fit exact for
+// a linear field and about second order for a smooth one (what the cylinder's dp takes,
+// cases/cylinder.cpp).
+TEST(BodyGeometry, SurfaceValueOfAFieldWithANormalDerivative) {
+  const auto linear = [](const Vec<2>& x) { return 1.0 + 3.0 * x[0] - 2.0 * x[1]; };
+  const auto [interpolated, fitted] = surface_read_errors(40, linear);
+  std::printf("linear field on the surface, n = 40: interpolate %.3g, fitted_value %.3g\n",
+              interpolated, fitted);
+  EXPECT_LT(fitted, 1e-10);
+  EXPECT_GT(interpolated, 0.1 / 40);  // about |grad f| dx / 2
+  const auto smooth = [](const Vec<2>& x) { return std::sin(3.0 * x[0]) * std::cos(2.0 * x[1]); };
+  const auto [i40, f40] = surface_read_errors(40, smooth);
+  const auto [i160, f160] = surface_read_errors(160, smooth);
+  const double order_interpolated = 0.5 * std::log2(i40 / i160);
+  const double order_fitted = 0.5 * std::log2(f40 / f160);
+  std::printf(
+      "smooth field, n = 40 -> 160: interpolate %.3g -> %.3g (order %.2f), fitted_value "
+      "%.3g -> %.3g (order %.2f)\n",
+      i40, i160, order_interpolated, f40, f160, order_fitted);
+  EXPECT_LT(order_interpolated, 1.3);
+  EXPECT_GT(order_fitted, 1.4);  // measured 1.51 (the cut pattern changes with n), 0.63
+  EXPECT_LT(f160, i160 / 10.0);
 }
 
 TEST(BodyGeometry, FractionsOfAStraightCut) {

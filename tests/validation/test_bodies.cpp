@@ -11,9 +11,9 @@
 namespace sph::testing {
 namespace {
 
-// Coarse (D/dx = 10, to t = 4): c_D within 5 % of 5.5795 and dp within 20 % of 0.1175 (measured
-// with the case's faces source: c_D 5.622 (+0.76 %), dp 0.1093 (-7.0 %);
-// bench/results/history-bodies.md).
+// Coarse (D/dx = 10, to t = 4): c_D within 5 % of 5.5795 and dp within 6 % of 0.1175 (measured
+// with the case's faces source and dp read from the mesh: c_D 5.6265 (+0.84 %), dp 0.11397
+// (-3.0 %); from the particles dp was 0.1093 (-7.0 %); bench/results/history-bodies.md).
 TEST(Bodies, CylinderRe20DragAtACoarseResolution) {
   const auto out = fresh_dir("cylinder-re20");
   ASSERT_EQ(run_case("cylinder-re20.toml", out, {"time.end=4", "output.interval=1"}), 0);
@@ -24,7 +24,7 @@ TEST(Bodies, CylinderRe20DragAtACoarseResolution) {
   }
   EXPECT_NEAR(s.at("c_D_rel_error"), (s.at("c_D") - 5.57953523384) / 5.57953523384, 1e-12);
   EXPECT_LT(std::abs(s.at("c_D_rel_error")), 0.05);
-  EXPECT_LT(std::abs(s.at("dp_rel_error")), 0.20);
+  EXPECT_LT(std::abs(s.at("dp_rel_error")), 0.06);
   // body_forces.csv: a row per state, the coefficients from the forces.
   const auto f = io::read_csv(out / "body_forces.csv");
   ASSERT_GE(f.column("c_D"), 0);
