@@ -25,6 +25,7 @@
 #include "analysis_scenes.hpp"
 #include "body_scene.hpp"
 #include "io/output.hpp"
+#include "sim/mls.hpp"
 
 #include <fmt/format.h>
 #include <Eigen/Dense>
@@ -129,32 +130,16 @@ class Cylinder final : public Analysis<2> {
   // `clear` off the body's surface, and b = sum W V p q (W at the scaled distance |r - x| 2h /
   // reach, so that a wider reach keeps the kernel's shape).
   template <int N>
-  struct Moments {
-    Eigen::Matrix<double, N, N> a = Eigen::Matrix<double, N, N>::Zero();
-    Eigen::Matrix<double, N, 1> b = Eigen::Matrix<double, N, 1>::Zero();
-  };
-  template <int N>
-  Moments<N> moments(const Solver<2>& s, const Vec<2>& x, double reach, double clear) const {
+  MlsMoments<2, N> moments(const Solver<2>& s, const Vec<2>& x, double reach, double clear) const {
     const auto& ps = s.particles();
     const double scale = 2.0 * sc_.params.h / reach;
-    Moments<N> m;
+    MlsMoments<2, N> m;
     for (std::size_t i = 0; i < ps.size(); ++i) {
       const Vec<2> d = ps.r[i] - x;
       const double r2 = d.squaredNorm();
       if (r2 >= reach * reach) continue;
       if (clear > 0 && s.bodies().distance(ps.r[i]) < clear) continue;
-      const double w = s.kernel().value(scale * std::sqrt(r2)) * ps.m[i] / ps.rho[i];
-      Eigen::Matrix<double, N, 1> q;
-      q(0) = 1.0;
-      q(1) = d[0];
-      q(2) = d[1];
-      if constexpr (N == 6) {
-        q(3) = d[0] * d[0];
-        q(4) = d[0] * d[1];
-        q(5) = d[1] * d[1];
-      }
-      m.a += (w * q) * q.transpose();
-      m.b += (w * ps.p[i]) * q;
+      m.add(d, s.kernel().value(scale * std::sqrt(r2)) * ps.m[i] / ps.rho[i], ps.p[i]);
     }
     return m;
   }
@@ -162,7 +147,7 @@ class Cylinder final : public Analysis<2> {
   // truncates the kernel: a mean over a half support, first order in h (the pressure some 0.4 of
   // the support 2h into the fluid).
   double shepard(const Solver<2>& s, const Vec<2>& x) const {
-    const Moments<3> m = moments<3>(s, x, 2.0 * sc_.params.h, 0.0);
+    const MlsMoments<2> m = moments<3>(s, x, 2.0 * sc_.params.h, 0.0);
     return m.a(0, 0) > 0 ? m.b(0) / m.a(0, 0) : NAN;
   }
   // The particles' pressure at x by a moving least-squares fit over the particles within `reach`
@@ -171,10 +156,7 @@ class Cylinder final : public Analysis<2> {
   // pressure. NaN where the fit is singular.
   template <int N>
   double fitted(const Solver<2>& s, const Vec<2>& x, double reach, double clear = 0.0) const {
-    const Moments<N> m = moments<N>(s, x, reach, clear);
-    const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(m.a);
-    if (!(m.a(0, 0) > 0) || ldlt.info() != Eigen::Success || ldlt.rcond() < 1e-12) return NAN;
-    return ldlt.solve(m.b)(0);
+    return moments<N>(s, x, reach, clear).value(1e-12);
   }
 
   const Scene<2>& sc_;

@@ -12,9 +12,8 @@
 #include "aux_mesh.hpp"
 #include "bodies.hpp"
 #include "kernel.hpp"
+#include "mls.hpp"
 #include "particles.hpp"
-
-#include <Eigen/Dense>
 
 #include <algorithm>
 #include <array>
@@ -40,21 +39,14 @@ class BodyDivergence {
       const double h2 = kernel.support(), dx = mesh.spacing(0), dy = mesh.spacing(1);
       if (g != geometry_) find_band(mesh, bodies, h2 + dx, h2);
       // The fluid particles in the cells near the band (the signed distance of a region body is
-      // too dear to take at every particle).
-      near_.clear();
-      for (std::size_t i = 0; i < ps.size(); ++i) {
-        std::array<int, D> ijk;
-        for (int k = 0; k < D; ++k)
-          ijk[k] = std::clamp(
-              static_cast<int>(std::floor((ps.r[i][k] - mesh.domain().lo[k]) / mesh.spacing(k))), 0,
-              mesh.cells(k) - 1);
-        if (near_cell_[mesh.index(ijk)]) near_.push_back(i);
-      }
+      // too dear to take at every particle), binned by cell in index order.
+      bin_particles(mesh, ps);
       for (std::size_t k = 0; k < band_.size(); ++k) {
         double flux = 0.0;
         for (std::size_t f = face_start_[k]; f < face_start_[k + 1]; ++f) {
           const OpenFace& o = faces_[f];
-          flux += o.weight * (fit(ps, kernel, o.x, o.axis) - rigid(bodies, params, t, o.x)[o.axis]);
+          flux += o.weight *
+                  (fit(mesh, ps, kernel, o.x, o.axis) - rigid(bodies, params, t, o.x)[o.axis]);
         }
         q[band_[k]] = flux / (g->volume_of(band_[k]) * dx * dy);
       }
@@ -62,23 +54,61 @@ class BodyDivergence {
   }
 
  private:
+  // The mesh cell holding x (clamped to the mesh).
+  static std::size_t cell_of(const AuxMesh<D>& mesh, const Vec<D>& x) {
+    std::array<int, D> ijk;
+    for (int k = 0; k < D; ++k)
+      ijk[k] =
+          std::clamp(static_cast<int>(std::floor((x[k] - mesh.domain().lo[k]) / mesh.spacing(k))),
+                     0, mesh.cells(k) - 1);
+    return mesh.index(ijk);
+  }
+  // The particles of the near cells, by cell (counting sort: in index order within a cell).
+  void bin_particles(const AuxMesh<D>& mesh, const Particles<D>& ps) {
+    cell_.resize(ps.size());
+    bin_start_.assign(mesh.size() + 1, 0);
+    for (std::size_t i = 0; i < ps.size(); ++i) {
+      cell_[i] = cell_of(mesh, ps.r[i]);
+      if (near_cell_[cell_[i]]) ++bin_start_[cell_[i] + 1];
+    }
+    for (std::size_t c = 0; c < mesh.size(); ++c) bin_start_[c + 1] += bin_start_[c];
+    binned_.resize(bin_start_[mesh.size()]);
+    std::vector<std::size_t> next(bin_start_.begin(), bin_start_.end() - 1);
+    for (std::size_t i = 0; i < ps.size(); ++i)
+      if (near_cell_[cell_[i]]) binned_[next[cell_[i]]++] = i;
+  }
+  // The binned particles of the cells that the support about x reaches, in index order (the order
+  // of a scan over all particles: the fit's sums round alike).
+  void candidates(const AuxMesh<D>& mesh, const Vec<D>& x, double support) {
+    std::array<int, D> lo, hi;
+    for (int k = 0; k < D; ++k) {
+      const double s = (x[k] - mesh.domain().lo[k]) / mesh.spacing(k);
+      const double reach = support / mesh.spacing(k);
+      lo[k] = std::clamp(static_cast<int>(std::floor(s - reach)), 0, mesh.cells(k) - 1);
+      hi[k] = std::clamp(static_cast<int>(std::floor(s + reach)), 0, mesh.cells(k) - 1);
+    }
+    candidates_.clear();
+    for (int j = lo[1]; j <= hi[1]; ++j)
+      for (int i = lo[0]; i <= hi[0]; ++i) {
+        const std::size_t c = mesh.index({i, j});
+        candidates_.insert(candidates_.end(), binned_.begin() + bin_start_[c],
+                           binned_.begin() + bin_start_[c + 1]);
+      }
+    std::sort(candidates_.begin(), candidates_.end());
+  }
   // Component a of U* at x: linear MLS over the nearby fluid particles within 2h (weights W V).
-  double fit(const Particles<D>& ps, const CubicSpline<D>& kernel, const Vec<D>& x, int a) const {
-    Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d r = Eigen::Vector3d::Zero();
+  double fit(const AuxMesh<D>& mesh, const Particles<D>& ps, const CubicSpline<D>& kernel,
+             const Vec<D>& x, int a) {
+    candidates(mesh, x, kernel.support());
+    MlsMoments<D> m;
     const double s2 = kernel.support() * kernel.support();
-    for (std::size_t i : near_) {
+    for (std::size_t i : candidates_) {
       const Vec<D> d = ps.r[i] - x;
       const double d2 = d.squaredNorm();
       if (d2 >= s2) continue;
-      const double w = kernel.value(std::sqrt(d2)) * ps.m[i] / ps.rho[i];
-      const Eigen::Vector3d p(1.0, d[0], d[1]);
-      m += (w * p) * p.transpose();
-      r += (w * ps.u[i][a]) * p;
+      m.add(d, kernel.value(std::sqrt(d2)) * ps.m[i] / ps.rho[i], ps.u[i][a]);
     }
-    const Eigen::LDLT<Eigen::Matrix3d> ldlt(m);
-    if (!(m(0, 0) > 0) || ldlt.rcond() < 1e-10) return m(0, 0) > 0 ? r(0) / m(0, 0) : 0.0;
-    return ldlt.solve(r)(0);
+    return m.value_or_mean(1e-10);
   }
   // The rigid velocity of the body nearest to x.
   static Vec<D> rigid(const Bodies<D>& bodies, const SolverParams<D>& params, double t,
@@ -170,7 +200,10 @@ class BodyDivergence {
   std::vector<OpenFace> faces_;
   std::vector<std::size_t> face_start_;
   const MeshGeometry<D>* geometry_ = nullptr;
-  std::vector<std::size_t> band_, near_;
+  std::vector<std::size_t> band_;
+  // Per step: each particle's cell, the near cells' particles by cell (binned_ from
+  // bin_start_[c]), and one fit's candidates.
+  std::vector<std::size_t> cell_, bin_start_, binned_, candidates_;
   std::vector<std::uint8_t> near_cell_;
 };
 

@@ -43,6 +43,13 @@ struct MlsMoments {
     if (ldlt.info() != Eigen::Success || ldlt.rcond() < min_rcond) return NAN;
     return ldlt.solve(b)(0);
   }
+  // The same, falling back to the weighted mean b_0 / A_00 where the fit is singular (no check of
+  // the factorisation's sign), and to 0 without a sample.
+  double value_or_mean(double min_rcond) const {
+    const Eigen::LDLT<Eigen::Matrix<double, N, N>> ldlt(a);
+    if (!(a(0, 0) > 0) || ldlt.rcond() < min_rcond) return a(0, 0) > 0 ? b(0) / a(0, 0) : 0.0;
+    return ldlt.solve(b)(0);
+  }
 };
 
 }  // namespace sph
