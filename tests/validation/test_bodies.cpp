@@ -36,7 +36,7 @@ TEST(Bodies, CylinderRe20DragAtACoarseResolution) {
 
 // A region body (sim/body_region.hpp) holding the circle gives the circle's drag: the cylinder at
 // D/dx = 10 to t = 1.5 with [body.cylinder] as shape = "region", the same case otherwise (measured
-// to t = 2: c_D 5.7743 against 5.7687, dp 0.10664 against 0.10654).
+// to t = 2: c_D 5.7743 against 5.7687, dp from the particles 0.10664 against 0.10654).
 TEST(Bodies, RegionCircleGivesTheCirclesDrag) {
   const auto out = fresh_dir("cylinder-region");
   std::filesystem::create_directories(out);
