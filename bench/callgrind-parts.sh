@@ -33,7 +33,7 @@ excl, incl, particles, steps = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(s
 parts = [
     ("geometry factorisations (CHOLMOD; once for bodies at rest)", None),
     ("mesh sums (3.5, div U*)", r"MeshSums|MeshBins"),
-    ("pair list", r"CellList<\d>::list_pairs|list_row|list_block"),
+    ("pair list", r"CellList<\d>::list_pairs|list_row|list_block|list_candidates"),
     ("forces (2.9)", r"ViscousSum|MomentumSum|compute_accelerations"),
     ("density (2.7) [and the fused checks]", r"DensitySum|DensityAndChecksSum|compute_density"),
     ("checks (divergence, disorder, blow-up)", r"divergence_rms|particle_disorder|check_blow_up|disorder"),

@@ -14,9 +14,15 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <type_traits>
 #include <vector>
+
+#if defined(__SSE2__) && defined(__x86_64__) && defined(__GNUC__)
+#define SPH_CELL_LIST_AVX2 1
+#include <immintrin.h>
+#endif
 
 namespace sph {
 
@@ -103,6 +109,17 @@ class CellList {
     listed_real_ = n_real;
   }
 
+  // For the tests: list the pairs with the portable loop even where the AVX2 one (2-D) is
+  // available.
+  void use_portable_pair_list(bool on) { avx2_ = !on && D == 2 && avx2_available(); }
+  static bool avx2_available() {
+#if defined(SPH_CELL_LIST_AVX2)
+    return __builtin_cpu_supports("avx2");
+#else
+    return false;
+#endif
+  }
+
   template <class F>
   void for_each_listed_pair(const std::vector<Vec<D>>& x, F&& f) const {
     const int rows = static_cast<int>(row_pairs_.size());
@@ -179,53 +196,151 @@ class CellList {
                [&](std::int32_t p0, std::int32_t p1, std::int32_t q0, std::int32_t q1, bool same) {
                  const std::size_t most =
                      static_cast<std::size_t>(p1 - p0) * static_cast<std::size_t>(q1 - q0);
-                 if (list.size() < k + most) list.resize(2 * (k + most));  // kept across steps
+                 // Room for every candidate and the three slots the AVX2 loop may write past them.
+                 if (list.size() < k + most + 3) list.resize(2 * (k + most + 3));  // kept
+#if defined(SPH_CELL_LIST_AVX2)
+                 if constexpr (D == 2)
+                   if (avx2_) {
+                     k = list_block_avx2(list.data(), k, p0, p1, q0, q1, same, n_real, cut2);
+                     return;
+                   }
+#endif
                  k = list_block(list.data(), k, p0, p1, q0, q1, same, n_real, cut2);
                });
     row_count_[static_cast<std::size_t>(row)] = k;
-    for (std::size_t e = 0; e < k; ++e) list[e].r = std::sqrt(list[e].r);
+    if (!(D == 2 && avx2_))  // the AVX2 loop stores r itself
+      for (std::size_t e = 0; e < k; ++e) list[e].r = std::sqrt(list[e].r);
   }
-  // The pairs of one block of list_row into out from out[k] on; returns the new end. (Arguments,
-  // not captures: a store into the list could alias a captured k or cut2, which the loop would then
-  // reload and store at every candidate.)
+  // The ends of the reals in the cells [p0, p1) and [q0, q1) of a block.
+  std::array<std::int32_t, 2> real_ends(std::int32_t p0, std::int32_t p1, std::int32_t q0,
+                                        std::int32_t q1, std::size_t n_real) const {
+    std::int32_t pr = p0, qr = q0;
+    while (pr < p1 && static_cast<std::size_t>(order_[pr]) < n_real) ++pr;
+    while (qr < q1 && static_cast<std::size_t>(order_[qr]) < n_real) ++qr;
+    return {pr, qr};
+  }
+  // The pairs of one block of list_row into out from out[k] on (r holding r^2); returns the new
+  // end. (Arguments, not captures: a store into the list could alias a captured k or cut2, which
+  // the loop would then reload and store at every candidate.)
   std::size_t list_block(Pair* out, std::size_t k, std::int32_t p0, std::int32_t p1,
                          std::int32_t q0, std::int32_t q1, bool same, std::size_t n_real,
                          double cut2) const {
     const Vec<D>* xs = sorted_x_.data();
     const std::int32_t* order = order_.data();
-    std::int32_t pr = p0, qr = q0;  // the ends of the two cells' reals
-    while (pr < p1 && static_cast<std::size_t>(order[pr]) < n_real) ++pr;
-    while (qr < q1 && static_cast<std::size_t>(order[qr]) < n_real) ++qr;
-    // Candidates walked by pointer and written field by field (indexed, the loop spent a third
-    // of its instructions on the index arithmetic).
+    const auto [pr, qr] = real_ends(p0, p1, q0, q1, n_real);
     Pair* o = out + k;
     for (std::int32_t p = p0; p < pr; ++p) {
-      const std::int32_t i = order[p];
-      const Vec<D> xi = xs[p];
       const std::int32_t q_first = same ? p + 1 : q0;
-      const Vec<D>* xq = xs + q_first;
-      for (const std::int32_t *oq = order + q_first, *oe = order + q1; oq < oe; ++oq, ++xq) {
-        const double r2 = (xi - *xq).squaredNorm();
-        o->a = i;
-        o->b = *oq;
-        o->r = r2;
-        o += r2 < cut2;
-      }
+      o = list_candidates<true>(o, order[p], xs[p], xs + q_first, order + q_first, order + q1,
+                                cut2);
     }
-    for (std::int32_t p = same ? p1 : pr; p < p1; ++p) {
-      const std::int32_t i = order[p];
-      const Vec<D> xi = xs[p];
-      const Vec<D>* xq = xs + q0;
-      for (const std::int32_t *oq = order + q0, *oe = order + qr; oq < oe; ++oq, ++xq) {
-        const double r2 = (xi - *xq).squaredNorm();
-        o->a = *oq;  // a real first, as for_each_pair's swap
-        o->b = i;
-        o->r = r2;
-        o += r2 < cut2;
-      }
-    }
+    for (std::int32_t p = same ? p1 : pr; p < p1; ++p)
+      o = list_candidates<false>(o, order[p], xs[p], xs + q0, order + q0, order + qr, cut2);
     return static_cast<std::size_t>(o - out);
   }
+
+  // The candidates oq .. oe (positions xq on) of the point i at xi: each written at o, which
+  // advances past it when it lies within the cut-off; r holds r^2. IFirst: the pair is (i, b), else
+  // (b, i) (a real first, as for_each_pair's swap). Returns the new end. Walked by pointer and
+  // written field by field (indexed, the loop spent a third of its instructions on the index
+  // arithmetic).
+  template <bool IFirst>
+  static Pair* list_candidates(Pair* o, std::int32_t i, const Vec<D>& xi, const Vec<D>* xq,
+                               const std::int32_t* oq, const std::int32_t* oe, double cut2) {
+    for (; oq < oe; ++oq, ++xq) {
+      const double r2 = (xi - *xq).squaredNorm();
+      o->a = IFirst ? i : *oq;
+      o->b = IFirst ? *oq : i;
+      o->r = r2;
+      o += r2 < cut2;
+    }
+    return o;
+  }
+
+#if defined(SPH_CELL_LIST_AVX2)
+  // list_block four candidates at a time (2-D, where the processor has AVX2), with r itself in
+  // the pairs. The scalar loop spends about 21 instructions per candidate, most of them on the
+  // stores behind the end pointer that depends on the previous comparison.
+  [[gnu::target("avx2")]] std::size_t list_block_avx2(Pair* out, std::size_t k, std::int32_t p0,
+                                                      std::int32_t p1, std::int32_t q0,
+                                                      std::int32_t q1, bool same,
+                                                      std::size_t n_real, double cut2) const {
+    const Vec<D>* xs = sorted_x_.data();
+    const std::int32_t* order = order_.data();
+    const auto [pr, qr] = real_ends(p0, p1, q0, q1, n_real);
+    Pair* o = out + k;
+    for (std::int32_t p = p0; p < pr; ++p) {
+      const std::int32_t q_first = same ? p + 1 : q0;
+      o = candidates_avx2<true>(o, order[p], xs[p], xs + q_first, order + q_first, order + q1,
+                                cut2);
+    }
+    for (std::int32_t p = same ? p1 : pr; p < p1; ++p)
+      o = candidates_avx2<false>(o, order[p], xs[p], xs + q0, order + q0, order + qr, cut2);
+    return static_cast<std::size_t>(o - out);
+  }
+  // list_candidates four at a time, with r = sqrt(r^2): r^2 = dx^2 + dy^2 by the scalar loop's
+  // operations (no FMA) and a correctly rounded square root, so the same bits. The pairs within
+  // the cut-off are packed to the front (a permutation chosen by the comparison's mask) and all
+  // four slots are stored, those past the kept pairs overwritten by the next candidates or left
+  // beyond the end. The last one to three candidates are read with masked loads (nothing past the
+  // range is touched) and their lanes masked off.
+  template <bool IFirst>
+  [[gnu::target("avx2"), gnu::always_inline]] static inline Pair* candidates_avx2(
+      Pair* o, std::int32_t i, const Vec<D>& xi, const Vec<D>* xq, const std::int32_t* oq,
+      const std::int32_t* oe, double cut2) {
+    static_assert(sizeof(Pair) == 16 && offsetof(Pair, b) == 4 && offsetof(Pair, r) == 8);
+    const __m256d x2 = _mm256_setr_pd(xi[0], xi[1], xi[0], xi[1]);
+    const __m256d cut = _mm256_set1_pd(cut2);
+    const auto ui = static_cast<std::uint64_t>(static_cast<std::uint32_t>(i));
+    const __m256i iv = _mm256_set1_epi64x(static_cast<std::int64_t>(IFirst ? ui : ui << 32));
+    for (; oq < oe; oq += 4, xq += 4) {
+      const double* px = xq->data();
+      __m256d x01, x23;
+      __m128i ids;
+      int live = 15;
+      if (oe - oq >= 4) {
+        x01 = _mm256_loadu_pd(px);
+        x23 = _mm256_loadu_pd(px + 4);
+        ids = _mm_loadu_si128(reinterpret_cast<const __m128i*>(oq));
+      } else {
+        const auto rem = static_cast<std::int64_t>(oe - oq);
+        live = (1 << rem) - 1;
+        const __m256i left = _mm256_set1_epi64x(rem);
+        x01 = _mm256_maskload_pd(px, _mm256_cmpgt_epi64(left, _mm256_setr_epi64x(0, 0, 1, 1)));
+        x23 = _mm256_maskload_pd(px + 4, _mm256_cmpgt_epi64(left, _mm256_setr_epi64x(2, 2, 3, 3)));
+        ids = _mm_maskload_epi32(
+            oq, _mm_cmpgt_epi32(_mm_set1_epi32(static_cast<int>(rem)), _mm_setr_epi32(0, 1, 2, 3)));
+      }
+      const __m256d d0 = _mm256_sub_pd(x2, x01), d1 = _mm256_sub_pd(x2, x23);
+      // hadd gives r0^2, r2^2, r1^2, r3^2; the permutation puts them in order.
+      const __m256d r2 =
+          _mm256_permute4x64_pd(_mm256_hadd_pd(_mm256_mul_pd(d0, d0), _mm256_mul_pd(d1, d1)), 0xD8);
+      const int m = _mm256_movemask_pd(_mm256_cmp_pd(r2, cut, _CMP_LT_OQ)) & live;
+      // (a, b) as one 64-bit lane each: a in the low half.
+      const __m256i b = _mm256_cvtepu32_epi64(ids);
+      const __m256i ab = _mm256_or_si256(iv, IFirst ? _mm256_slli_epi64(b, 32) : b);
+      const __m256i perm = _mm256_load_si256(reinterpret_cast<const __m256i*>(kPack[m]));
+      const __m256i abp = _mm256_permutevar8x32_epi32(ab, perm);
+      const __m256i rp = _mm256_permutevar8x32_epi32(_mm256_castpd_si256(_mm256_sqrt_pd(r2)), perm);
+      const __m256i lo = _mm256_unpacklo_epi64(abp, rp);  // pairs 0 and 2
+      const __m256i hi = _mm256_unpackhi_epi64(abp, rp);  // pairs 1 and 3
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(o), _mm256_permute2x128_si256(lo, hi, 0x20));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(o + 2),
+                          _mm256_permute2x128_si256(lo, hi, 0x31));
+      o += __builtin_popcount(static_cast<unsigned>(m));
+    }
+    return o;
+  }
+  // For each 4-bit mask, the 32-bit lane indices that move its set 64-bit lanes to the front.
+  alignas(32) static constexpr std::int32_t kPack[16][8] = {
+      {0, 1, 2, 3, 4, 5, 6, 7}, {0, 1, 2, 3, 4, 5, 6, 7}, {2, 3, 0, 1, 4, 5, 6, 7},
+      {0, 1, 2, 3, 4, 5, 6, 7}, {4, 5, 0, 1, 2, 3, 6, 7}, {0, 1, 4, 5, 2, 3, 6, 7},
+      {2, 3, 4, 5, 0, 1, 6, 7}, {0, 1, 2, 3, 4, 5, 6, 7}, {6, 7, 0, 1, 2, 3, 4, 5},
+      {0, 1, 6, 7, 2, 3, 4, 5}, {2, 3, 6, 7, 0, 1, 4, 5}, {0, 1, 2, 3, 6, 7, 4, 5},
+      {4, 5, 6, 7, 0, 1, 2, 3}, {0, 1, 4, 5, 6, 7, 2, 3}, {2, 3, 4, 5, 6, 7, 0, 1},
+      {0, 1, 2, 3, 4, 5, 6, 7}};
+#endif
+  bool avx2_ = D == 2 && avx2_available();  // list_pairs takes list_block_avx2
 
   // The pairs of one row of cells (along the last axis) in for_each_pair's order.
   template <class F>

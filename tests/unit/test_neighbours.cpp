@@ -81,8 +81,18 @@ void check_against_brute_force(const Sides<D>& sides, std::size_t n, double h, u
   cl.for_each_listed_pair(all, [&](int a, int b, const Vec<D>& rab, double r) {
     listed.emplace_back(a, b, rab[0], r);
   });
+  // The portable listing loop gives the same list (the AVX2 one is the default in 2-D).
+  cl.use_portable_pair_list(true);
+  cl.list_pairs(all, n, 2 * h);
+  std::vector<Visit> portable;
+  cl.for_each_listed_pair(all, [&](int a, int b, const Vec<D>& rab, double r) {
+    portable.emplace_back(a, b, rab[0], r);
+  });
+  cl.use_portable_pair_list(false);
+  cl.list_pairs(all, n, 2 * h);
   omp_set_num_threads(saved);
   EXPECT_EQ(direct, listed);
+  EXPECT_EQ(direct, portable);
   std::vector<double> s1(n, 0.0), s2(n, 0.0);
   auto into = [&](std::vector<double>& sum) {
     return [&](int a, int b, const Vec<D>& rab, double r) {
