@@ -8,10 +8,13 @@
 // The order of the additions is fixed by the binning, so the sums are bit-identical whatever the
 // number of threads.
 //
-// With SSE2 (the x86-64 baseline) the loop is written with intrinsics, two candidates at a time,
-// the odd end of a range masked off: the compiler's vectorisation of the plain loop over ranges
-// this short spends more in its scalar remainders (with branches in the kernel) than in the
-// vector part. Elsewhere the plain loop, the reference the tests compare the fast one with.
+// With SSE2 (the x86-64 baseline) the loop is written with intrinsics, four candidates at a time
+// (two pairs of lanes), the end of a range masked off: the compiler's vectorisation of the plain
+// loop over ranges this short spends more in its scalar remainders (with branches in the kernel)
+// than in the vector part. Each sum is accumulated in four lanes, candidate p of a range into lane
+// (p - p0) mod 4, the lanes added as (l0 + l2) + (l1 + l3) at the end: the AVX2 loop (four lanes
+// in one register) then needs no more additions than lanes, and the SSE2 one gives the same bits.
+// Elsewhere the plain loop, the reference the tests compare the fast one with.
 #pragma once
 
 #include "aux_mesh.hpp"
@@ -268,16 +271,23 @@ class MeshSums {
           _mm_max_pd(q, _mm_set1_pd(1e-300)));
   }
 
-  // Calls body(p, mask) for the candidates of the cell ijk two at a time: the pair (p, p + 1)
-  // with mask all ones, or, at the odd end of a range, (p, beyond it) with the second lane's mask
-  // zero (the arrays' MeshBins::kPad keeps that read inside them).
+  // Calls body(p, mask) for the candidates of the cell ijk four at a time: mask[0] for the lanes
+  // p, p + 1, mask[1] for p + 2, p + 3, all ones but for lanes beyond the end of a range (the
+  // arrays' MeshBins::kPad keeps those reads inside them).
   template <class F>
-  void for_each_pair(const std::array<int, D>& ijk, F&& body) const {
-    alignas(16) static constexpr std::uint64_t kMask[2][2] = {{~0ULL, 0}, {~0ULL, ~0ULL}};
+  void for_each_quad(const std::array<int, D>& ijk, F&& body) const {
+    alignas(16) static constexpr std::uint64_t kMask[4][4] = {{~0ULL, 0, 0, 0},
+                                                              {~0ULL, ~0ULL, 0, 0},
+                                                              {~0ULL, ~0ULL, ~0ULL, 0},
+                                                              {~0ULL, ~0ULL, ~0ULL, ~0ULL}};
     bins_.for_each_range(ijk, [&](std::int32_t p0, std::int32_t p1) {
-      for (std::int32_t p = p0; p < p1; p += 2)
-        body(p,
-             _mm_castsi128_pd(_mm_load_si128(reinterpret_cast<const __m128i*>(kMask[p + 1 < p1]))));
+      for (std::int32_t p = p0; p < p1; p += 4) {
+        const std::uint64_t* m = kMask[std::min(p1 - p, 4) - 1];
+        const __m128d mask[2] = {
+            _mm_castsi128_pd(_mm_load_si128(reinterpret_cast<const __m128i*>(m))),
+            _mm_castsi128_pd(_mm_load_si128(reinterpret_cast<const __m128i*>(m + 2)))};
+        body(p, mask);
+      }
     });
   }
 
@@ -296,15 +306,20 @@ class MeshSums {
   }
 
   static double lanes_sum(__m128d v) { return _mm_cvtsd_f64(_mm_add_sd(v, _mm_unpackhi_pd(v, v))); }
+  // The four lanes of a sum, lanes 0, 1 in lo and 2, 3 in hi: (l0 + l2) + (l1 + l3).
+  static double lanes_sum(const __m128d (&v)[2]) { return lanes_sum(_mm_add_pd(v[0], v[1])); }
 
   double sum_sse2(const std::array<int, D>& ijk, const Fields& f) const {
     const auto c = centre3(ijk);
-    __m128d s = _mm_setzero_pd();
-    for_each_pair(ijk, [&](std::int32_t p, __m128d mask) {
-      __m128d r[3];
-      __m128d wq;
-      kernel2(q2_of(c, f, p, r), wq, nullptr);
-      s = _mm_add_pd(s, _mm_mul_pd(_mm_and_pd(_mm_loadu_pd(f.wt + p), mask), wq));
+    __m128d s[2] = {_mm_setzero_pd(), _mm_setzero_pd()};
+    for_each_quad(ijk, [&](std::int32_t p, const __m128d(&mask)[2]) {
+      for (int l = 0; l < 2; ++l) {
+        const std::int32_t q = p + 2 * l;
+        __m128d r[3];
+        __m128d wq;
+        kernel2(q2_of(c, f, q, r), wq, nullptr);
+        s[l] = _mm_add_pd(s[l], _mm_mul_pd(_mm_and_pd(_mm_loadu_pd(f.wt + q), mask[l]), wq));
+      }
     });
     return norm_ * lanes_sum(s);
   }
@@ -315,32 +330,38 @@ class MeshSums {
     const auto c = centre3(ijk);
     // The sums of the portable loop without the constant factors C (of W) and C / h^2 (of
     // dW/dr / r), applied once at the end.
-    __m128d den = _mm_setzero_pd(), g = den, ws = den;
-    __m128d n[3] = {den, den, den}, a[3] = {den, den, den};
-    for_each_pair(ijk, [&](std::int32_t p, __m128d mask) {
-      __m128d r[3];
-      __m128d wq, gq;
-      kernel2(q2_of(c, f, p, r), wq, &gq);
-      const __m128d vol = _mm_and_pd(_mm_loadu_pd(f.vol + p), mask);
-      const __m128d vw = _mm_mul_pd(vol, wq), fr = _mm_mul_pd(vol, gq);
-      if constexpr (WithSum)
-        ws = _mm_add_pd(ws, _mm_mul_pd(_mm_and_pd(_mm_loadu_pd(f.wt + p), mask), wq));
-      den = _mm_add_pd(den, vw);
-      __m128d ru;  // (x_c - r_b) . U_b
-      for (int k = 0; k < D; ++k) {
-        const auto kk = static_cast<std::size_t>(k);
-        const __m128d v = _mm_loadu_pd(f.u[kk] + p);
-        n[kk] = _mm_add_pd(n[kk], _mm_mul_pd(vw, v));
-        a[kk] = _mm_add_pd(a[kk], _mm_mul_pd(fr, r[kk]));
-        ru = k == 0 ? _mm_mul_pd(r[kk], v) : _mm_add_pd(ru, _mm_mul_pd(r[kk], v));
+    // Lanes 0, 1 in [0], 2, 3 in [1] (for_each_quad).
+    const __m128d z = _mm_setzero_pd();
+    __m128d den[2] = {z, z}, g[2] = {z, z}, ws[2] = {z, z};
+    __m128d n[3][2] = {{z, z}, {z, z}, {z, z}}, a[3][2] = {{z, z}, {z, z}, {z, z}};
+    for_each_quad(ijk, [&](std::int32_t p, const __m128d(&mask)[2]) {
+      for (int l = 0; l < 2; ++l) {
+        const std::int32_t q = p + 2 * l;
+        __m128d r[3];
+        __m128d wq, gq;
+        kernel2(q2_of(c, f, q, r), wq, &gq);
+        const __m128d vol = _mm_and_pd(_mm_loadu_pd(f.vol + q), mask[l]);
+        const __m128d vw = _mm_mul_pd(vol, wq), fr = _mm_mul_pd(vol, gq);
+        if constexpr (WithSum)
+          ws[l] = _mm_add_pd(ws[l], _mm_mul_pd(_mm_and_pd(_mm_loadu_pd(f.wt + q), mask[l]), wq));
+        den[l] = _mm_add_pd(den[l], vw);
+        __m128d ru;  // (x_c - r_b) . U_b
+        for (int k = 0; k < D; ++k) {
+          const auto kk = static_cast<std::size_t>(k);
+          const __m128d v = _mm_loadu_pd(f.u[kk] + q);
+          n[kk][l] = _mm_add_pd(n[kk][l], _mm_mul_pd(vw, v));
+          a[kk][l] = _mm_add_pd(a[kk][l], _mm_mul_pd(fr, r[kk]));
+          ru = k == 0 ? _mm_mul_pd(r[kk], v) : _mm_add_pd(ru, _mm_mul_pd(r[kk], v));
+        }
+        g[l] = _mm_add_pd(g[l], _mm_mul_pd(fr, ru));
       }
-      g = _mm_add_pd(g, _mm_mul_pd(fr, ru));
     });
     return finish_divergence(den, g, ws, n, a);
   }
-  // The divergence and the sum from the lanes of the SSE2 (and AVX2) loops' sums.
-  Divergence finish_divergence(__m128d den, __m128d g, __m128d ws, const __m128d (&n)[3],
-                               const __m128d (&a)[3]) const {
+  // The divergence and the sum from the four lanes of the SSE2 (and AVX2) loops' sums.
+  Divergence finish_divergence(const __m128d (&den)[2], const __m128d (&g)[2],
+                               const __m128d (&ws)[2], const __m128d (&n)[3][2],
+                               const __m128d (&a)[3][2]) const {
     Divergence d;
     const double s = lanes_sum(den);
     if (s > 0) {
@@ -356,12 +377,11 @@ class MeshSums {
 #endif
 
 #if defined(SPH_MESH_SUMS_AVX2)
-  // The SSE2 loops four candidates at a time where the processor has AVX2 (chosen at run time):
-  // the kernel and the products in four lanes, each sum still accumulated in the SSE2 loops' two
-  // lanes, the candidates p, p + 1 first, then p + 2, p + 3, so the operations and their order are
-  // those of the SSE2 loops and the sums have the same bits. Lanes beyond a range carry zeros
-  // (masked weights; adding a zero to a sum that started at +0 changes nothing), and the arrays'
-  // MeshBins::kPad keeps their reads inside them. No FMA: the products are rounded as in SSE2.
+  // The SSE2 loops in one register of four lanes where the processor has AVX2 (chosen at run
+  // time): the same operations on the same lanes, so the sums have the same bits. Lanes beyond a
+  // range carry zeros (masked weights; adding a zero to a sum that started at +0 changes nothing),
+  // and the arrays' MeshBins::kPad keeps their reads inside them. No FMA: the products are rounded
+  // as in SSE2.
   [[gnu::target("avx2")]] static void kernel4(__m256d q2, __m256d& wq, __m256d* gq) {
     const __m256d q = _mm256_sqrt_pd(q2), zero = _mm256_setzero_pd();
     const __m256d t = _mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(2.0), q), zero);
@@ -374,10 +394,12 @@ class MeshSums {
                                         _mm256_mul_pd(_mm256_set1_pd(0.75), t2)),
                           _mm256_max_pd(q, _mm256_set1_pd(1e-300)));
   }
-  // acc += the low pair of v, then the high pair (the SSE2 loop's two steps).
-  [[gnu::target("avx2")]] static void add_pairs(__m128d& acc, __m256d v) {
-    acc = _mm_add_pd(acc, _mm256_castpd256_pd128(v));
-    acc = _mm_add_pd(acc, _mm256_extractf128_pd(v, 1));
+  // The four lanes of v as the SSE2 loops keep them: lanes 0, 1 in [0], 2, 3 in [1].
+  struct Halves {
+    __m128d v[2];
+  };
+  [[gnu::target("avx2")]] static Halves halves(__m256d v) {
+    return {{_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1)}};
   }
   // The lanes p .. p + 3 that lie before p1.
   [[gnu::target("avx2")]] static __m256d mask4(std::int32_t p, std::int32_t p1) {
@@ -399,7 +421,7 @@ class MeshSums {
 
   [[gnu::target("avx2")]] double sum_avx2(const std::array<int, D>& ijk, const Fields& f) const {
     const auto c = centre3(ijk);
-    __m128d s = _mm_setzero_pd();
+    __m256d s = _mm256_setzero_pd();
     const std::int64_t b = bins_.bin_of_cell(ijk);
     for (std::size_t row = 0; row < bins_.rows(); ++row) {
       const auto [p0, p1] = bins_.range(b, row);
@@ -407,18 +429,19 @@ class MeshSums {
         __m256d r[3];
         __m256d wq;
         kernel4(q2_of4(c, f, p, r), wq, nullptr);
-        add_pairs(s, _mm256_mul_pd(_mm256_and_pd(_mm256_loadu_pd(f.wt + p), mask4(p, p1)), wq));
+        s = _mm256_add_pd(
+            s, _mm256_mul_pd(_mm256_and_pd(_mm256_loadu_pd(f.wt + p), mask4(p, p1)), wq));
       }
     }
-    return norm_ * lanes_sum(s);
+    return norm_ * lanes_sum(halves(s).v);
   }
 
   template <bool WithSum>
   [[gnu::target("avx2")]] Divergence divergence_avx2(const std::array<int, D>& ijk,
                                                      const Fields& f) const {
     const auto c = centre3(ijk);
-    __m128d den = _mm_setzero_pd(), g = den, ws = den;
-    __m128d n[3] = {den, den, den}, a[3] = {den, den, den};
+    __m256d den = _mm256_setzero_pd(), g = den, ws = den;
+    __m256d n[3] = {den, den, den}, a[3] = {den, den, den};
     const std::int64_t b = bins_.bin_of_cell(ijk);
     for (std::size_t row = 0; row < bins_.rows(); ++row) {
       const auto [p0, p1] = bins_.range(b, row);
@@ -430,20 +453,29 @@ class MeshSums {
         const __m256d vol = _mm256_and_pd(_mm256_loadu_pd(f.vol + p), mask);
         const __m256d vw = _mm256_mul_pd(vol, wq), fr = _mm256_mul_pd(vol, gq);
         if constexpr (WithSum)
-          add_pairs(ws, _mm256_mul_pd(_mm256_and_pd(_mm256_loadu_pd(f.wt + p), mask), wq));
-        add_pairs(den, vw);
+          ws = _mm256_add_pd(ws, _mm256_mul_pd(_mm256_and_pd(_mm256_loadu_pd(f.wt + p), mask), wq));
+        den = _mm256_add_pd(den, vw);
         __m256d ru;  // (x_c - r_b) . U_b
         for (int k = 0; k < D; ++k) {
           const auto kk = static_cast<std::size_t>(k);
           const __m256d v = _mm256_loadu_pd(f.u[kk] + p);
-          add_pairs(n[kk], _mm256_mul_pd(vw, v));
-          add_pairs(a[kk], _mm256_mul_pd(fr, r[kk]));
+          n[kk] = _mm256_add_pd(n[kk], _mm256_mul_pd(vw, v));
+          a[kk] = _mm256_add_pd(a[kk], _mm256_mul_pd(fr, r[kk]));
           ru = k == 0 ? _mm256_mul_pd(r[kk], v) : _mm256_add_pd(ru, _mm256_mul_pd(r[kk], v));
         }
-        add_pairs(g, _mm256_mul_pd(fr, ru));
+        g = _mm256_add_pd(g, _mm256_mul_pd(fr, ru));
       }
     }
-    return finish_divergence(den, g, ws, n, a);
+    const __m128d z = _mm_setzero_pd();
+    __m128d n2[3][2] = {{z, z}, {z, z}, {z, z}}, a2[3][2] = {{z, z}, {z, z}, {z, z}};
+    for (std::size_t k = 0; k < 3; ++k) {
+      const Halves hn = halves(n[k]), ha = halves(a[k]);
+      n2[k][0] = hn.v[0];
+      n2[k][1] = hn.v[1];
+      a2[k][0] = ha.v[0];
+      a2[k][1] = ha.v[1];
+    }
+    return finish_divergence(halves(den).v, halves(g).v, halves(ws).v, n2, a2);
   }
 #endif
 
