@@ -129,6 +129,13 @@ class CellList {
       for (int row = phase; row < rows; row += 2) {
         const auto ur = static_cast<std::size_t>(row);
         const Pair* list = row_pairs_[ur].data();
+#if defined(SPH_CELL_LIST_AVX2)
+        if constexpr (OfDistance<F>)
+          if (avx2_) {
+            replay_avx2(list, row_count_[ur], f);
+            continue;
+          }
+#endif
         for (std::size_t e = 0; e < row_count_[ur]; ++e) {
           const Pair& pr = list[e];
           if constexpr (std::is_invocable_v<F&, std::int32_t, std::int32_t, double>)
@@ -139,6 +146,16 @@ class CellList {
       }
     }
   }
+
+  // An evaluator whose pair term is f.add_of_distance(a, b, r, f.of_distance(r)), with
+  // of_distance4 the same for four distances (sph_sums.hpp).
+  template <class F>
+  static constexpr bool OfDistance = requires(const std::remove_cvref_t<F>& f, double r) {
+    f.add_of_distance(0, 0, r, f.of_distance(r));
+#if defined(SPH_CELL_LIST_AVX2)
+    f.of_distance4(_mm256_set1_pd(r));
+#endif
+  };
 
   // Calls f(b, rxb, r) for every point b with |x - x_b| < cutoff (a gather at an arbitrary point,
   // e.g. an auxiliary-mesh cell centre).
@@ -330,6 +347,29 @@ class CellList {
       o += __builtin_popcount(static_cast<unsigned>(m));
     }
     return o;
+  }
+  // One row's replay for an OfDistance evaluator: of_distance four pairs at a time (the r of four
+  // pairs by two loads), then the pairs' terms in list order, so the same additions in the same
+  // order as the scalar replay.
+  template <class F>
+  [[gnu::target("avx2")]] static void replay_avx2(const Pair* list, std::size_t count, F& f) {
+    std::size_t e = 0;
+    alignas(32) double v[4];
+    for (; e + 4 <= count; e += 4) {
+      const __m256d l0 = _mm256_loadu_pd(reinterpret_cast<const double*>(list + e));
+      const __m256d l1 = _mm256_loadu_pd(reinterpret_cast<const double*>(list + e + 2));
+      // unpackhi gives r0, r2, r1, r3; the permutation puts them in order.
+      const __m256d r = _mm256_permute4x64_pd(_mm256_unpackhi_pd(l0, l1), 0xD8);
+      _mm256_store_pd(v, f.of_distance4(r));
+      for (std::size_t j = 0; j < 4; ++j) {
+        const Pair& pr = list[e + j];
+        f.add_of_distance(pr.a, pr.b, pr.r, v[j]);
+      }
+    }
+    for (; e < count; ++e) {
+      const Pair& pr = list[e];
+      f.add_of_distance(pr.a, pr.b, pr.r, f.of_distance(pr.r));
+    }
   }
   // For each 4-bit mask, the 32-bit lane indices that move its set 64-bit lanes to the front.
   alignas(32) static constexpr std::int32_t kPack[16][8] = {

@@ -7,6 +7,11 @@
 #include <cmath>
 #include <numbers>
 
+#if defined(__SSE2__) && defined(__x86_64__) && defined(__GNUC__)
+#define SPH_KERNEL_AVX2 1
+#include <immintrin.h>
+#endif
+
 namespace sph {
 
 template <int D>
@@ -39,6 +44,28 @@ class CubicSpline {
     const double t = std::max(2.0 - q, 0.0), s = std::max(1.0 - q, 0.0);
     return c_ * inv_h_ * (3.0 * s * s - 0.75 * t * t);
   }
+
+#if defined(SPH_KERNEL_AVX2)
+  // value() and derivative() of four distances (for loops compiled for AVX2): the same operations
+  // in the same order, so the same bits (no FMA; the max of a lane with 0 differs from std::max
+  // only for -0 and NaN, which 2 - q and 1 - q are not).
+  [[gnu::target("avx2")]] __m256d value4(__m256d r) const {
+    const __m256d q = _mm256_mul_pd(r, _mm256_set1_pd(inv_h_)), zero = _mm256_setzero_pd();
+    const __m256d t = _mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(2.0), q), zero);
+    const __m256d s = _mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(1.0), q), zero);
+    const __m256d t3 = _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(0.25), t), t), t);
+    const __m256d s3 = _mm256_mul_pd(_mm256_mul_pd(s, s), s);
+    return _mm256_mul_pd(_mm256_set1_pd(c_), _mm256_sub_pd(t3, s3));
+  }
+  [[gnu::target("avx2")]] __m256d derivative4(__m256d r) const {
+    const __m256d q = _mm256_mul_pd(r, _mm256_set1_pd(inv_h_)), zero = _mm256_setzero_pd();
+    const __m256d t = _mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(2.0), q), zero);
+    const __m256d s = _mm256_max_pd(_mm256_sub_pd(_mm256_set1_pd(1.0), q), zero);
+    const __m256d s2 = _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(3.0), s), s);
+    const __m256d t2 = _mm256_mul_pd(_mm256_mul_pd(_mm256_set1_pd(0.75), t), t);
+    return _mm256_mul_pd(_mm256_set1_pd(c_ * inv_h_), _mm256_sub_pd(s2, t2));
+  }
+#endif
 
   // grad_a W(r_a - r_b) for rab = r_a - r_b at distance r = |rab|.
   Vec<D> gradient(const Vec<D>& rab, double r) const {

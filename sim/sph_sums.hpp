@@ -23,6 +23,13 @@ struct DensitySum {
 
   void operator()(int a, int b, const Vec<D>&, double r) const { (*this)(a, b, r); }
   void operator()(int a, int b, double r) const { add(a, b, w.value(r)); }
+  // For CellList::for_each_listed_pair's replay four pairs at a time: the part of the pair term
+  // that depends on r alone (here W_ab), and the term from it.
+#if defined(SPH_KERNEL_AVX2)
+  [[gnu::target("avx2")]] __m256d of_distance4(__m256d r) const { return w.value4(r); }
+#endif
+  double of_distance(double r) const { return w.value(r); }
+  void add_of_distance(int a, int b, double, double wab) const { add(a, b, wab); }
   void add(int a, int b, double wab) const {
     sum[a] += number_density ? wab : m[b] * wab;
     if (static_cast<std::size_t>(b) < n_real) sum[b] += number_density ? wab : m[a] * wab;
@@ -137,9 +144,11 @@ struct MomentumSum {
   // Morris's term per unit mass of the partner, (mu_a + mu_b) (r_ab . grad_a W_ab) U_ab /
   // (rho_a rho_b (r_ab^2 + eta^2)), with r_ab . grad_a W_ab = r dW/dr: no gradient vector needed
   // (one division per pair instead of two).
-  Vec<D> viscous(int a, int b, double r) const {
+  Vec<D> viscous(int a, int b, double r) const { return viscous_of(a, b, r, r * w.derivative(r)); }
+  // The same with r dW/dr given.
+  Vec<D> viscous_of(int a, int b, double r, double r_dw) const {
     const Vec<D> uab = u[a] - u[b];
-    return ((mu[a] + mu[b]) * (r * w.derivative(r)) / (rho[a] * rho[b] * (r * r + eta2))) * uab;
+    return ((mu[a] + mu[b]) * r_dw / (rho[a] * rho[b] * (r * r + eta2))) * uab;
   }
   // acc_a += m_b * term, acc_b -= m_a * term (F_ab = -F_ba).
   void add(int a, int b, const Vec<D>& term) const {
@@ -155,6 +164,16 @@ template <int D>
 struct ViscousSum {
   MomentumSum<D> sum;
   void operator()(int a, int b, double r) const { sum.add(a, b, sum.viscous(a, b, r)); }
+  // For the replay four pairs at a time (DensitySum): r dW/dr.
+#if defined(SPH_KERNEL_AVX2)
+  [[gnu::target("avx2")]] __m256d of_distance4(__m256d r) const {
+    return _mm256_mul_pd(r, sum.w.derivative4(r));
+  }
+#endif
+  double of_distance(double r) const { return r * sum.w.derivative(r); }
+  void add_of_distance(int a, int b, double r, double r_dw) const {
+    sum.add(a, b, sum.viscous_of(a, b, r, r_dw));
+  }
 };
 
 }  // namespace sph

@@ -2,10 +2,12 @@
 // each once, on random sets with and without periodic sides and walls (ghosts included).
 #include "sim/cell_list.hpp"
 #include "sim/mirror_particles.hpp"
+#include "sim/sph_sums.hpp"
 
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <cmath>
 #include <random>
 #include <set>
 #include <tuple>
@@ -103,6 +105,30 @@ void check_against_brute_force(const Sides<D>& sides, std::size_t n, double h, u
   cl.for_each_pair(all, n, 2 * h, into(s1));
   cl.for_each_listed_pair(all, into(s2));
   EXPECT_EQ(s1, s2);
+
+  // The evaluators replayed four pairs at a time (the AVX2 replay of DensitySum and ViscousSum,
+  // 2-D) give the sums of their scalar calls bit for bit.
+  const CubicSpline<D> w(h);
+  std::vector<double> m(all.size()), mu(all.size(), 0.01), rho(all.size()), p(all.size(), 0.0);
+  std::vector<Vec<D>> u(all.size());
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    m[i] = 1.0 + 0.1 * std::sin(static_cast<double>(i));
+    rho[i] = 1.0 + 0.05 * std::cos(static_cast<double>(i));
+    for (int k = 0; k < D; ++k) u[i][k] = std::sin(3.0 * all[i][k] + k);
+  }
+  std::vector<double> d1(all.size(), 0.0), d2(all.size(), 0.0);
+  std::vector<Vec<D>> a1(all.size(), Vec<D>::Zero()), a2(all.size(), Vec<D>::Zero());
+  const DensitySum<D> dens1{w, m, d1, n, false}, dens2{w, m, d2, n, false};
+  const MomentumSum<D> mom1{w, u, m, rho, p, mu, a1, n, 1e-4, false};
+  const MomentumSum<D> mom2{w, u, m, rho, p, mu, a2, n, 1e-4, false};
+  cl.for_each_listed_pair(all, dens1);
+  cl.for_each_listed_pair(all, ViscousSum<D>{mom1});
+  cl.use_portable_pair_list(true);
+  cl.for_each_listed_pair(all, dens2);
+  cl.for_each_listed_pair(all, ViscousSum<D>{mom2});
+  cl.use_portable_pair_list(false);
+  EXPECT_EQ(d1, d2);
+  EXPECT_EQ(a1, a2);
 }
 
 template <int D>
