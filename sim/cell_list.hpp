@@ -112,13 +112,7 @@ class CellList {
   // For the tests: list the pairs with the portable loop even where the AVX2 one (2-D) is
   // available.
   void use_portable_pair_list(bool on) { avx2_ = !on && D == 2 && avx2_available(); }
-  static bool avx2_available() {
-#if defined(SPH_CELL_LIST_AVX2)
-    return __builtin_cpu_supports("avx2");
-#else
-    return false;
-#endif
-  }
+  static bool avx2_available() { return cpu_has_avx2(); }  // (used under SPH_CELL_LIST_AVX2)
 
   template <class F>
   void for_each_listed_pair(const std::vector<Vec<D>>& x, F&& f) const {

@@ -66,7 +66,7 @@ class MeshSums {
   void use_avx2_loop(bool on) { avx2_ = on && avx2_available(); }
   static bool avx2_available() {
 #if defined(SPH_MESH_SUMS_AVX2)
-    return __builtin_cpu_supports("avx2");
+    return cpu_has_avx2();
 #else
     return false;
 #endif

@@ -22,6 +22,16 @@ inline constexpr std::size_t kParallelThreshold = 4096;
 // app/wait_policy.cpp) costs more than the loop.
 inline constexpr std::size_t kStreamingThreshold = 65536;
 
+// Whether the processor has AVX2, for the loops compiled for it and chosen at run time (x86-64
+// with GCC or Clang; elsewhere false).
+inline bool cpu_has_avx2() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+
 // An axis-aligned box [lo, hi] in D dimensions.
 template <int D>
 struct Box {
