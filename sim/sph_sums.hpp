@@ -137,9 +137,14 @@ struct MomentumSum {
 
   void operator()(int a, int b, const Vec<D>& rab, double r) const {
     Vec<D> term = viscous(a, b, r);
-    if (with_pressure)
-      term -= (p[a] / (rho[a] * rho[a]) + p[b] / (rho[b] * rho[b])) * w.gradient(rab, r);
+    if (with_pressure) term += pressure(a, b, w.gradient(rab, r));
     add(a, b, term);
+  }
+
+  // The symmetric pressure term of eq. (2.9) per unit mass of the partner,
+  // -(P_a / rho_a^2 + P_b / rho_b^2) grad_a W_ab.
+  Vec<D> pressure(int a, int b, const Vec<D>& grad) const {
+    return -(p[a] / (rho[a] * rho[a]) + p[b] / (rho[b] * rho[b])) * grad;
   }
 
   // Morris's term per unit mass of the partner, (mu_a + mu_b) (r_ab . grad_a W_ab) U_ab /
@@ -178,7 +183,7 @@ struct HydrostaticMomentumSum {
     const auto& p = sum.p;
     const auto& rho = sum.rho;
     const auto& m = sum.m;
-    const Vec<D> sym = -(p[a] / (rho[a] * rho[a]) + p[b] / (rho[b] * rho[b])) * grad;
+    const Vec<D> sym = sum.pressure(a, b, grad);
     // The same for b's sums: both factors change sign.
     const Vec<D> difference = (p[b] - p[a]) * grad;
     const Eigen::Matrix<double, D, D> t = -rab * grad.transpose();
