@@ -1,11 +1,15 @@
 // Poisson solvers of the auxiliary mesh (paper eqs. 3.4 and 3.12) on 2-D unit-square meshes with
-// walls (the cavity), n x n cells for n = 40, 80, 160, 240:
+// walls (the cavity), n x n cells for n = 40, 80, 100, 160, 240, 320, 480:
 //   BM_BackSubstitution   one solve with the constant-coefficient factor (eq. 3.4, every step);
+//   BM_SeparableSolve     the same solve by SeparablePoisson (sim/separable_poisson.hpp),
+//                         range(1) 0 dense, 1 tridiagonal; BM_*3D the same on n^3 cells;
+//   BM_PcgSolve with range(1) 1: the preconditioner by SeparablePoisson;
 //   BM_RefactorSolve      numeric refactorisation for a new variable coefficient + one solve;
 //   BM_PcgSolve           one preconditioned-CG solve (constant factor as preconditioner);
 //   BM_Factorisation      the CHOLMOD variants: analyse + factor, and the back-substitution time.
 // The variable coefficient varies by +-5 %, as rho^n / rho0 of eq. 3.12 does.
 #include "sim/aux_mesh.hpp"
+#include "sim/separable_poisson.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -22,6 +26,7 @@ using sph::Vec;
 using Strategy = PoissonSolver<2>::VariableStrategy;
 using Factorisation = PoissonSolver<2>::Factorisation;
 using Ordering = PoissonSolver<2>::Ordering;
+using BoxSolver = PoissonSolver<2>::BoxSolver;
 
 AuxMesh<2> square(int n) {
   return AuxMesh<2>(Box<2>{Vec<2>::Zero(), Vec<2>::Ones()}, 1.0 / n, {false, false});
@@ -38,6 +43,7 @@ std::vector<double> random_field(std::size_t size, double lo, double hi, unsigne
 void BM_BackSubstitution(benchmark::State& state) {
   const auto mesh = square(static_cast<int>(state.range(0)));
   PoissonSolver<2> solver(mesh);
+  solver.set_box_solver(BoxSolver::Cholmod);
   solver.set_constant_coefficient(1.0);
   const auto q = random_field(mesh.size(), -1.0, 1.0, 1);
   std::vector<double> phi(mesh.size());
@@ -48,6 +54,50 @@ void BM_BackSubstitution(benchmark::State& state) {
   state.counters["cells"] = static_cast<double>(mesh.size());
   state.counters["nnzL"] = solver.factor_nonzeros();
   state.counters["supernodal"] = solver.factor_is_supernodal() ? 1 : 0;
+}
+
+template <int D>
+typename sph::SeparablePoisson<D>::Axes cube_axes(int n) {
+  typename sph::SeparablePoisson<D>::Axes axes;
+  for (auto& a : axes) a = sph::SeparableAxis{n, 1.0 / n, false, {false, false}};
+  return axes;
+}
+
+template <int D>
+void separable_solve(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  using Method = typename sph::SeparablePoisson<D>::Method;
+  sph::SeparablePoisson<D> solver(cube_axes<D>(n), static_cast<Method>(state.range(1)));
+  std::size_t cells = 1;
+  for (int a = 0; a < D; ++a) cells *= static_cast<std::size_t>(n);
+  auto q = random_field(cells, -1.0, 1.0, 1);
+  double mean = 0.0;
+  for (double v : q) mean += v;
+  for (double& v : q) v -= mean / static_cast<double>(cells);
+  std::vector<double> phi(cells);
+  for (auto _ : state) {
+    solver.solve(q, phi);
+    benchmark::DoNotOptimize(phi.data());
+  }
+  state.counters["cells"] = static_cast<double>(cells);
+}
+void BM_SeparableSolve(benchmark::State& state) { separable_solve<2>(state); }
+void BM_SeparableSolve3D(benchmark::State& state) { separable_solve<3>(state); }
+
+void BM_BackSubstitution3D(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const AuxMesh<3> mesh(sph::Box<3>{Vec<3>::Zero(), Vec<3>::Ones()}, 1.0 / n,
+                        {false, false, false});
+  PoissonSolver<3> solver(mesh);
+  solver.set_box_solver(PoissonSolver<3>::BoxSolver::Cholmod);
+  solver.set_constant_coefficient(1.0);
+  const auto q = random_field(mesh.size(), -1.0, 1.0, 1);
+  std::vector<double> phi(mesh.size());
+  for (auto _ : state) {
+    solver.solve(q, phi);
+    benchmark::DoNotOptimize(phi.data());
+  }
+  state.counters["cells"] = static_cast<double>(mesh.size());
 }
 
 void BM_RefactorSolve(benchmark::State& state) {
@@ -70,6 +120,7 @@ void BM_RefactorSolve(benchmark::State& state) {
 void BM_PcgSolve(benchmark::State& state) {
   const auto mesh = square(static_cast<int>(state.range(0)));
   PoissonSolver<2> solver(mesh);
+  solver.set_box_solver(state.range(1) ? BoxSolver::Separable : BoxSolver::Cholmod);
   solver.set_constant_coefficient(1.0);  // the constant factor, outside the loop
   const std::vector<std::vector<double>> betas = {random_field(mesh.size(), 0.95, 1.05, 2),
                                                   random_field(mesh.size(), 0.95, 1.05, 3)};
@@ -100,6 +151,7 @@ void BM_Factorisation(benchmark::State& state) {
   double nnz = 0.0, super = 0.0;
   for (auto _ : state) {
     PoissonSolver<2> solver(mesh, fact, ord);
+    solver.set_box_solver(BoxSolver::Cholmod);
     solver.set_constant_coefficient(1.0);
     benchmark::DoNotOptimize(solver.numeric_factorisations());
     state.PauseTiming();
@@ -108,6 +160,7 @@ void BM_Factorisation(benchmark::State& state) {
     state.ResumeTiming();
   }
   PoissonSolver<2> solver(mesh, fact, ord);
+  solver.set_box_solver(BoxSolver::Cholmod);
   solver.set_constant_coefficient(1.0);
   solver.solve(q, phi);
   constexpr int kReps = 20;
@@ -120,7 +173,25 @@ void BM_Factorisation(benchmark::State& state) {
 }
 
 void Sizes(benchmark::internal::Benchmark* b) {
-  for (int n : {40, 80, 160, 240}) b->Arg(n);
+  for (int n : {40, 80, 100, 160, 240, 320, 480}) b->Arg(n);
+  b->Unit(benchmark::kMillisecond);
+}
+
+// range(1): the method (SeparableSolve) or the preconditioner (PcgSolve), 0 and 1.
+void SizesAndVariant(benchmark::internal::Benchmark* b) {
+  for (int n : {40, 80, 100, 160, 240, 320, 480})
+    for (int v : {0, 1}) b->Args({n, v});
+  b->Unit(benchmark::kMillisecond);
+}
+
+void Sizes3D(benchmark::internal::Benchmark* b) {
+  for (int n : {12, 16, 24, 32, 40}) b->Arg(n);
+  b->Unit(benchmark::kMillisecond);
+}
+
+void SizesAndMethod3D(benchmark::internal::Benchmark* b) {
+  for (int n : {12, 16, 24, 32, 40})
+    for (int v : {0, 1}) b->Args({n, v});
   b->Unit(benchmark::kMillisecond);
 }
 
@@ -134,8 +205,11 @@ void Variants(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_BackSubstitution)->Apply(Sizes);
+BENCHMARK(BM_SeparableSolve)->Apply(SizesAndVariant);
+BENCHMARK(BM_BackSubstitution3D)->Apply(Sizes3D);
+BENCHMARK(BM_SeparableSolve3D)->Apply(SizesAndMethod3D);
 BENCHMARK(BM_RefactorSolve)->Apply(Sizes);
-BENCHMARK(BM_PcgSolve)->Apply(Sizes);
+BENCHMARK(BM_PcgSolve)->Apply(SizesAndVariant);
 BENCHMARK(BM_Factorisation)->Apply(Variants);
 
 }  // namespace

@@ -37,7 +37,7 @@ parts = [
     ("forces (2.9)", r"ViscousSum|MomentumSum|compute_accelerations"),
     ("density (2.7) [and the fused checks]", r"DensitySum|DensityAndChecksSum|compute_density"),
     ("checks (divergence, disorder, blow-up)", r"divergence_rms|particle_disorder|check_blow_up|disorder"),
-    ("Poisson (3.4, 3.12)", r"LdlSolve|PoissonSolver|cholmod|metis|METIS|amd_|camd_|colamd"),
+    ("Poisson (3.4, 3.12)", r"LdlSolve|PoissonSolver|SeparablePoisson|Eigen::internal::(gebp|gemm|general_matrix)|cholmod|metis|METIS|amd_|camd_|colamd"),
     ("mesh -> particles", r"AuxMesh<\d>::(flux|gradient|interpolate|face_differences)|correct_velocity|correct_positions"),
     ("ghosts, cell list", r"build_ghosts|Neighbourhood|CellList<\d>::build|cell_list"),
     ("other", r""),

@@ -15,7 +15,7 @@ add_library(sph_cholmod INTERFACE)
 target_include_directories(sph_cholmod SYSTEM INTERFACE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(sph_cholmod INTERFACE ${CHOLMOD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 
-add_library(sph_aux_mesh STATIC aux_mesh.cpp ldl_solve.cpp)
+add_library(sph_aux_mesh STATIC aux_mesh.cpp ldl_solve.cpp separable_poisson.cpp)
 target_link_libraries(sph_aux_mesh PUBLIC sph_core sph_cholmod PRIVATE sph_warnings)
 
 # The solver: neighbour search, mirrors, SPH sums, time stepping, schemes.

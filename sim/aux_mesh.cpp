@@ -26,6 +26,7 @@
 #include "kernel.hpp"
 #include "ldl_solve.hpp"
 #include "mls.hpp"
+#include "separable_poisson.hpp"
 
 #include <cholmod.h>
 
@@ -345,6 +346,10 @@ struct PoissonSolver<D>::Impl {
   cholmod_dense* Y = nullptr;      // cholmod_solve2 workspaces
   cholmod_dense* E = nullptr;
   LdlSolve ldl1, ldlv;  // the back-substitutions with L1 and Lv on both cores (ldl_solve.hpp)
+  // The filled box's constant-coefficient solve by separable_poisson.hpp (separable_active()).
+  BoxSolver box_solver = BoxSolver::Auto;
+  std::unique_ptr<SeparablePoisson<D>> separable;
+  std::vector<double> separable_rhs;
 
   Mode mode = Mode::None;
   double beta_const = 1.0;  // Constant: M = beta_const M1
@@ -610,8 +615,46 @@ struct PoissonSolver<D>::Impl {
     ++n_symbolic;
   }
 
+  // Does the constant-coefficient operator (the solves' and the PCG preconditioner's) go through
+  // SeparablePoisson? Auto: up to kSeparableCells, where it is the faster.
+  bool separable_active() const {
+    if constexpr (D == 1) {
+      return false;
+    } else {
+      if (geometric || m == 0 || box_solver == BoxSolver::Cholmod) return false;
+      return box_solver == BoxSolver::Separable || n <= kSeparableCells;
+    }
+  }
+  // One cell in x of the SeparablePoisson measurements (bench/results/history-speed9.md): it
+  // is faster than the parallel back-substitution up to this many cells.
+  static constexpr std::size_t kSeparableCells = std::size_t{1} << 62;
+
+  void make_separable() {
+    if constexpr (D > 1) {
+      if (separable) return;
+      typename SeparablePoisson<D>::Axes axes;
+      for (int a = 0; a < D; ++a)
+        axes[a] = SeparableAxis{mesh.cells(a),
+                                mesh.spacing(a),
+                                mesh.periodic(a),
+                                {mesh.dirichlet(a, 0), mesh.dirichlet(a, 1)}};
+      separable =
+          std::make_unique<SeparablePoisson<D>>(axes, SeparablePoisson<D>::best_method(axes));
+      separable_rhs.assign(n, 0.0);
+    }
+  }
+
+  void separable_solve(std::span<const double> b, std::span<double> x) {
+    if constexpr (D > 1) separable->solve(b, x);
+  }
+
   void ensure_unit_factor() {
-    if (m == 0 || (L1 && !unit_stale)) return;
+    if (m == 0) return;
+    if (separable_active()) {
+      make_separable();
+      return;
+    }
+    if (L1 && !unit_stale) return;
     ensure_analysed();
     if (L1) {  // a new geometry: the same pattern, new values
       fill(funit, dunit);
@@ -674,6 +717,10 @@ struct PoissonSolver<D>::Impl {
 
   // z = (beta_mean M1)^{-1} r (pinned entry zero).
   void precondition(const std::vector<double>& rr, std::vector<double>& zz) {
+    if (separable_active()) {
+      precondition_separable(rr, zz);
+      return;
+    }
     auto* bx = static_cast<double*>(B->x);
     std::copy(rr.begin(), rr.begin() + static_cast<std::ptrdiff_t>(m), bx);
     back_substitute(L1);
@@ -681,6 +728,22 @@ struct PoissonSolver<D>::Impl {
     const double s = 1.0 / beta_mean;
     for (std::size_t i = 0; i < m; ++i) zz[i] = s * xx[i];
     if (singular) zz[m] = 0.0;
+  }
+
+  // The same by SeparablePoisson's pseudo-inverse: the pinned row's right-hand side is minus the
+  // others' sum (the full system is then compatible and its rows but the pinned one are the pinned
+  // system's), and the constant is fixed by the pinned cell's zero.
+  void precondition_separable(const std::vector<double>& rr, std::vector<double>& zz) {
+    std::copy(rr.begin(), rr.end(), separable_rhs.begin());
+    if (singular) {
+      double sum = 0.0;
+      for (std::size_t i = 0; i < m; ++i) sum += rr[i];
+      separable_rhs[m] = -sum;
+    }
+    separable_solve(separable_rhs, zz);
+    const double pinned = singular ? zz[m] : 0.0;
+    const double s = 1.0 / beta_mean;
+    for (std::size_t i = 0; i < n; ++i) zz[i] = s * (zz[i] - pinned);
   }
 
   // The dot products run in fixed chunks added in order: the same bits for any number of threads
@@ -972,6 +1035,8 @@ struct PoissonSolver<D>::Impl {
     if (geometric) {  // the factors of an earlier geometry
       if (mode == Mode::Refactor && variable_stale) refactor_variable();
       if (mode != Mode::Refactor) ensure_unit_factor();
+    } else if (mode != Mode::Refactor) {
+      ensure_unit_factor();  // the factor or SeparablePoisson, as set_box_solver says now
     }
     // Compatibility condition (section 3.2): integral of q dV = 0. Equal cells: plain mean.
     double mean = 0.0;
@@ -997,6 +1062,10 @@ struct PoissonSolver<D>::Impl {
     if (mode == Mode::Pcg) {
       pcg();
       for (std::size_t i = 0; i < n; ++i) phi[i] = xs[i];
+    } else if (mode == Mode::Constant && separable_active()) {
+      separable_solve(rhs, phi);  // the zero mode dropped: zero mean (made exact below)
+      const double s = 1.0 / beta_const;
+      for (std::size_t i = 0; i < n; ++i) phi[i] *= s;
     } else {
       auto* bx = static_cast<double*>(B->x);
       std::copy(rhs.begin(), rhs.begin() + static_cast<std::ptrdiff_t>(m), bx);
@@ -1177,6 +1246,16 @@ template <int D>
 void PoissonSolver<D>::set_cg_tolerance(double relative_tolerance, int max_iterations) {
   impl_->cg_tol = relative_tolerance;
   impl_->cg_max = max_iterations;
+}
+
+template <int D>
+void PoissonSolver<D>::set_box_solver(BoxSolver solver) {
+  impl_->box_solver = solver;
+}
+
+template <int D>
+bool PoissonSolver<D>::uses_separable() const {
+  return impl_->separable_active();
 }
 
 template class AuxMesh<1>;

@@ -222,6 +222,14 @@ class PoissonSolver {
   // PCG stopping tolerance on the relative residual (default 1e-10) and iteration cap.
   void set_cg_tolerance(double relative_tolerance, int max_iterations = 500);
 
+  // The filled box (no geometry; 2-D and 3-D) with a constant coefficient: its solves, and the
+  // preconditioner of PreconditionedCG, by the separable eigen-decomposition of the operator
+  // (separable_poisson.hpp) instead of the CHOLMOD factor (same solution to round-off). Auto:
+  // where that is the faster; Cholmod: never (the factor is then made at the next solve).
+  enum class BoxSolver { Auto, Cholmod, Separable };
+  void set_box_solver(BoxSolver solver);
+  bool uses_separable() const;  // do the constant-coefficient solves take it (now)?
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

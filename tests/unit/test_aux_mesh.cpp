@@ -477,6 +477,7 @@ TEST(PoissonSolver, FactorsAreReused) {
   using S = PoissonSolver<2>::VariableStrategy;
   AuxMesh<2> mesh(unit_box<2>(), 1.0 / 32, {false, false});
   PoissonSolver<2> solver(mesh);
+  solver.set_box_solver(PoissonSolver<2>::BoxSolver::Cholmod);  // the factors, not the separable
   EXPECT_EQ(solver.symbolic_analyses(), 0);
   EXPECT_EQ(solver.numeric_factorisations(), 0);
   std::vector<double> q = sample<2>(mesh, [](const Vec<2>& x) { return x[0] * x[0] - x[1]; });
@@ -568,10 +569,11 @@ TEST(PoissonSolver, EdgeCasesAndOrderings) {
   AuxMesh<2> mesh(unit_box<2>(), 1.0 / 40, {true, false});
   std::vector<double> q(mesh.size()), ref(mesh.size()), phi(mesh.size());
   for (double& v : q) v = u(rng);
-  PoissonSolver<2>(mesh, F::Simplicial, O::Amd).solve(q, ref);
+  PoissonSolver<2>(mesh, F::Simplicial, O::Amd).solve(q, ref);  // the separable solver
   for (F f : {F::Auto, F::Simplicial, F::Supernodal}) {
     for (O o : {O::Auto, O::Amd, O::Metis, O::NestedDissection}) {
       PoissonSolver<2> solver(mesh, f, o);
+      solver.set_box_solver(PoissonSolver<2>::BoxSolver::Cholmod);
       solver.solve(q, phi);
       EXPECT_LT(solver.last_residual(), 1e-12);
       EXPECT_LT(max_abs_diff(phi, ref), 1e-10);

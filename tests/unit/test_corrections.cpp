@@ -132,7 +132,9 @@ TEST(Corrections, FactorsAreComputedOncePerRun) {
   p.sides[1][1].velocity = Vec<2>(1, 0);
   Solver<2> s(p, lattice(n, 0.0, 1));
   const int after_setup = s.poisson_factorisations();
-  EXPECT_EQ(after_setup, 2) << "one factor for (3.4), one for (3.12)";
+  // The filled box's solves (and the PCG's preconditioner) are separable
+  // (sim/separable_poisson.hpp).
+  EXPECT_EQ(after_setup, 0) << "no factor for (3.4) nor for (3.12)";
   for (int i = 0; i < 20; ++i) s.step();
   EXPECT_EQ(s.poisson_factorisations(), after_setup) << "no refactorisation during the steps";
 }
