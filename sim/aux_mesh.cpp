@@ -616,28 +616,37 @@ struct PoissonSolver<D>::Impl {
   }
 
   // Does the constant-coefficient operator (the solves' and the PCG preconditioner's) go through
-  // SeparablePoisson? Auto: up to kSeparableCells, where it is the faster.
+  // SeparablePoisson? Auto: where its work per cell is at most kSeparableWork.
   bool separable_active() const {
     if constexpr (D == 1) {
       return false;
     } else {
       if (geometric || m == 0 || box_solver == BoxSolver::Cholmod) return false;
-      return box_solver == BoxSolver::Separable || n <= kSeparableCells;
+      if (box_solver == BoxSolver::Separable) return true;
+      const auto axes = separable_axes();
+      return SeparablePoisson<D>::work_per_cell(axes, SeparablePoisson<D>::best_method(axes)) <=
+             kSeparableWork;
     }
   }
-  // One cell in x of the SeparablePoisson measurements (bench/results/history-speed9.md): it
-  // is faster than the parallel back-substitution up to this many cells.
-  static constexpr std::size_t kSeparableCells = std::size_t{1} << 62;
+  // One thread's solve time equals the back-substitution's at a work per cell of about 240 (the
+  // cavity's tridiagonal method at 480 x 480 cells, the dense one at 240 x 240;
+  // bench/results/history-speed9.md): below it the separable solve is the faster.
+  static constexpr double kSeparableWork = 200.0;
+
+  typename SeparablePoisson<D>::Axes separable_axes() const {
+    typename SeparablePoisson<D>::Axes axes;
+    for (int a = 0; a < D; ++a)
+      axes[a] = SeparableAxis{mesh.cells(a),
+                              mesh.spacing(a),
+                              mesh.periodic(a),
+                              {mesh.dirichlet(a, 0), mesh.dirichlet(a, 1)}};
+    return axes;
+  }
 
   void make_separable() {
     if constexpr (D > 1) {
       if (separable) return;
-      typename SeparablePoisson<D>::Axes axes;
-      for (int a = 0; a < D; ++a)
-        axes[a] = SeparableAxis{mesh.cells(a),
-                                mesh.spacing(a),
-                                mesh.periodic(a),
-                                {mesh.dirichlet(a, 0), mesh.dirichlet(a, 1)}};
+      const auto axes = separable_axes();
       separable =
           std::make_unique<SeparablePoisson<D>>(axes, SeparablePoisson<D>::best_method(axes));
       separable_rhs.assign(n, 0.0);

@@ -49,6 +49,16 @@ typename SeparablePoisson<D>::Method SeparablePoisson<D>::best_method(const Axes
 }
 
 template <int D>
+double SeparablePoisson<D>::work_per_cell(const Axes& axes, Method method) {
+  double work = 0.0;
+  for (int a = 0; a < (method == Method::Dense ? D : D - 1); ++a) {
+    const bool mirror = axes[a].dirichlet[0] == axes[a].dirichlet[1] && axes[a].cells > 1;
+    work += mirror ? axes[a].cells / 2 : axes[a].cells;
+  }
+  return work;
+}
+
+template <int D>
 SeparablePoisson<D>::SeparablePoisson(const Axes& axes, Method method) : method_(method) {
   static_assert(D >= 2, "SeparablePoisson: the 1-D problem stays with PoissonSolver's factor");
   if (method == Method::Tridiagonal && axes[D - 1].periodic)

@@ -47,6 +47,9 @@ class SeparablePoisson {
   // Throws std::invalid_argument for Tridiagonal on a periodic last axis (best_method() chooses).
   SeparablePoisson(const Axes& axes, Method method);
   static Method best_method(const Axes& axes);
+  // The products' work per cell of a solve, in multiply-adds per cell and transform direction:
+  // the transformed axes' cells (half of them on an axis with a mirror).
+  static double work_per_cell(const Axes& axes, Method method);
 
   // x = M^+ b (b and x one value per cell, x fastest; they may not alias). Singular: the zero mode
   // of b is dropped and x has zero mean (to round-off).

@@ -310,6 +310,29 @@ TEST(SeparablePoisson, ManufacturedSolutionsConvergeSecondOrder) {
   order(e3);
 }
 
+// Auto: the separable solve where its work per cell is small (the threshold in sim/aux_mesh.cpp),
+// never with a geometry nor in 1-D.
+TEST(SeparablePoisson, AutoChoosesByWorkPerCell) {
+  auto uses = [](const AuxMesh<2>& mesh) {
+    PoissonSolver<2> solver(mesh);
+    return solver.uses_separable();
+  };
+  EXPECT_TRUE(uses(AuxMesh<2>(box<2>(Vec<2>(1.0, 1.0)), 1.0 / 80, {false, false})));
+  EXPECT_TRUE(uses(AuxMesh<2>(box<2>(Vec<2>(1.0, 1.0)), 1.0 / 240, {false, false})));
+  // 500 cells along x (transformed, 250 per cell), 8 along y.
+  EXPECT_FALSE(uses(AuxMesh<2>(box<2>(Vec<2>(50.0, 0.8)), 0.1, {false, false})));
+  EXPECT_TRUE(uses(AuxMesh<2>(box<2>(Vec<2>(0.8, 50.0)), 0.1, {false, false})));
+  // Periodic both ways: dense, both axes transformed.
+  EXPECT_TRUE(uses(AuxMesh<2>(box<2>(Vec<2>(1.0, 1.0)), 1.0 / 160, {true, true})));
+  EXPECT_FALSE(uses(AuxMesh<2>(box<2>(Vec<2>(1.0, 1.0)), 1.0 / 240, {true, true})));
+  AuxMesh<2> mesh(box<2>(Vec<2>(1.0, 1.0)), 1.0 / 20, {false, false});
+  PoissonSolver<2> solver(mesh);
+  solver.set_geometry(MeshGeometry<2>{});
+  EXPECT_FALSE(solver.uses_separable());
+  PoissonSolver<1> line(AuxMesh<1>(box<1>(Vec<1>(1.0)), 0.05, {false}));
+  EXPECT_FALSE(line.uses_separable());
+}
+
 // ------------------------------------------------------------------------------------------------
 // Threads
 
