@@ -13,6 +13,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <array>
 #include <chrono>
 #include <random>
 #include <vector>
@@ -40,10 +41,14 @@ std::vector<double> random_field(std::size_t size, double lo, double hi, unsigne
   return v;
 }
 
-void BM_BackSubstitution(benchmark::State& state) {
-  const auto mesh = square(static_cast<int>(state.range(0)));
-  PoissonSolver<2> solver(mesh);
-  solver.set_box_solver(BoxSolver::Cholmod);
+// One solve with the CHOLMOD factor on n^D cells with walls.
+template <int D>
+void back_substitution(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  const AuxMesh<D> mesh(sph::Box<D>{Vec<D>::Zero(), Vec<D>::Ones()}, 1.0 / n,
+                        std::array<bool, D>{});
+  PoissonSolver<D> solver(mesh);
+  solver.set_box_solver(PoissonSolver<D>::BoxSolver::Cholmod);
   solver.set_constant_coefficient(1.0);
   const auto q = random_field(mesh.size(), -1.0, 1.0, 1);
   std::vector<double> phi(mesh.size());
@@ -55,6 +60,8 @@ void BM_BackSubstitution(benchmark::State& state) {
   state.counters["nnzL"] = solver.factor_nonzeros();
   state.counters["supernodal"] = solver.factor_is_supernodal() ? 1 : 0;
 }
+void BM_BackSubstitution(benchmark::State& state) { back_substitution<2>(state); }
+void BM_BackSubstitution3D(benchmark::State& state) { back_substitution<3>(state); }
 
 template <int D>
 typename sph::SeparablePoisson<D>::Axes cube_axes(int n) {
@@ -83,22 +90,6 @@ void separable_solve(benchmark::State& state) {
 }
 void BM_SeparableSolve(benchmark::State& state) { separable_solve<2>(state); }
 void BM_SeparableSolve3D(benchmark::State& state) { separable_solve<3>(state); }
-
-void BM_BackSubstitution3D(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  const AuxMesh<3> mesh(sph::Box<3>{Vec<3>::Zero(), Vec<3>::Ones()}, 1.0 / n,
-                        {false, false, false});
-  PoissonSolver<3> solver(mesh);
-  solver.set_box_solver(PoissonSolver<3>::BoxSolver::Cholmod);
-  solver.set_constant_coefficient(1.0);
-  const auto q = random_field(mesh.size(), -1.0, 1.0, 1);
-  std::vector<double> phi(mesh.size());
-  for (auto _ : state) {
-    solver.solve(q, phi);
-    benchmark::DoNotOptimize(phi.data());
-  }
-  state.counters["cells"] = static_cast<double>(mesh.size());
-}
 
 void BM_RefactorSolve(benchmark::State& state) {
   const auto mesh = square(static_cast<int>(state.range(0)));

@@ -26,7 +26,6 @@
 #include "kernel.hpp"
 #include "ldl_solve.hpp"
 #include "mls.hpp"
-#include "separable_poisson.hpp"
 
 #include <cholmod.h>
 
@@ -294,6 +293,17 @@ Vec<D> AuxMesh<D>::flux_in_geometry(std::span<const double> field, std::span<con
     g[a] = (dropped > 0.0 && kept > 0.0) ? sum * (kept + dropped) / kept : sum;
   }
   return g;
+}
+
+template <int D>
+typename SeparablePoisson<D>::Axes separable_axes(const AuxMesh<D>& mesh) {
+  typename SeparablePoisson<D>::Axes axes;
+  for (int a = 0; a < D; ++a)
+    axes[a] = SeparableAxis{mesh.cells(a),
+                            mesh.spacing(a),
+                            mesh.periodic(a),
+                            {mesh.dirichlet(a, 0), mesh.dirichlet(a, 1)}};
+  return axes;
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -623,7 +633,7 @@ struct PoissonSolver<D>::Impl {
     } else {
       if (geometric || m == 0 || box_solver == BoxSolver::Cholmod) return false;
       if (box_solver == BoxSolver::Separable) return true;
-      const auto axes = separable_axes();
+      const auto axes = separable_axes(mesh);
       return SeparablePoisson<D>::work_per_cell(axes, SeparablePoisson<D>::best_method(axes)) <=
              kSeparableWork;
     }
@@ -633,20 +643,10 @@ struct PoissonSolver<D>::Impl {
   // bench/results/history-speed9.md): below it the separable solve is the faster.
   static constexpr double kSeparableWork = 200.0;
 
-  typename SeparablePoisson<D>::Axes separable_axes() const {
-    typename SeparablePoisson<D>::Axes axes;
-    for (int a = 0; a < D; ++a)
-      axes[a] = SeparableAxis{mesh.cells(a),
-                              mesh.spacing(a),
-                              mesh.periodic(a),
-                              {mesh.dirichlet(a, 0), mesh.dirichlet(a, 1)}};
-    return axes;
-  }
-
   void make_separable() {
     if constexpr (D > 1) {
       if (separable) return;
-      const auto axes = separable_axes();
+      const auto axes = separable_axes(mesh);
       separable =
           std::make_unique<SeparablePoisson<D>>(axes, SeparablePoisson<D>::best_method(axes));
       separable_rhs.assign(n, 0.0);
@@ -1273,5 +1273,7 @@ template class AuxMesh<3>;
 template class PoissonSolver<1>;
 template class PoissonSolver<2>;
 template class PoissonSolver<3>;
+template SeparablePoisson<2>::Axes separable_axes(const AuxMesh<2>&);
+template SeparablePoisson<3>::Axes separable_axes(const AuxMesh<3>&);
 
 }  // namespace sph

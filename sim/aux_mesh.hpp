@@ -6,6 +6,7 @@
 // outlets: zero value on the face (homogeneous Dirichlet, the outlet's reference pressure).
 #pragma once
 
+#include "separable_poisson.hpp"
 #include "types.hpp"
 
 #include <algorithm>
@@ -165,6 +166,10 @@ class AuxMesh {
   // Is the face between cells lo and hi = lo + stride(axis) (or the periodic wrap) closed?
   bool face_closed(int axis, std::size_t lo, std::size_t hi) const;
 };
+
+// The axes of a mesh as SeparablePoisson takes them (2-D, 3-D).
+template <int D>
+typename SeparablePoisson<D>::Axes separable_axes(const AuxMesh<D>& mesh);
 
 // Solves div(beta grad phi) = q on an AuxMesh with second-order finite volumes (5-point stencil in
 // 2-D), beta given per cell and averaged to faces harmonically. The Neumann / periodic problem is

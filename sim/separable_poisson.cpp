@@ -2,6 +2,8 @@
 // operators (separable_poisson.hpp).
 #include "separable_poisson.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>

@@ -20,7 +20,7 @@
 // (Eigen's own threading off), so the result is the same bit for bit for any number of threads.
 #pragma once
 
-#include <Eigen/Dense>
+#include <Eigen/Core>
 
 #include <array>
 #include <cstddef>

@@ -447,9 +447,13 @@ TEST(PoissonSolver, VariableCoefficientBothStrategiesConvergeAndAgree) {
 // ------------------------------------------------------------------------------------------------
 // PoissonSolver: compatibility, constants, factor reuse
 
-TEST(PoissonSolver, CompatibilityMeanOfRhsRemovedAndSolutionHasZeroMean) {
+// Through the factor and the separable solver (sim/separable_poisson.hpp) alike.
+class Compatibility : public ::testing::TestWithParam<PoissonSolver<2>::BoxSolver> {};
+
+TEST_P(Compatibility, MeanOfRhsRemovedAndSolutionHasZeroMean) {
   AuxMesh<2> mesh(unit_box<2>(), 1.0 / 24, {false, true});
   PoissonSolver<2> solver(mesh);
+  solver.set_box_solver(GetParam());
   solver.set_constant_coefficient(1.0);
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -471,7 +475,12 @@ TEST(PoissonSolver, CompatibilityMeanOfRhsRemovedAndSolutionHasZeroMean) {
   std::vector<double> c(mesh.size(), 2.0);
   solver.solve(c, b);
   for (double v : b) EXPECT_EQ(v, 0.0);
+  EXPECT_EQ(solver.uses_separable(), GetParam() == PoissonSolver<2>::BoxSolver::Separable);
 }
+
+INSTANTIATE_TEST_SUITE_P(PoissonSolver, Compatibility,
+                         ::testing::Values(PoissonSolver<2>::BoxSolver::Cholmod,
+                                           PoissonSolver<2>::BoxSolver::Separable));
 
 TEST(PoissonSolver, FactorsAreReused) {
   using S = PoissonSolver<2>::VariableStrategy;

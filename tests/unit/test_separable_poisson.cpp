@@ -1,6 +1,6 @@
 // The filled box's separable Poisson solver (sim/separable_poisson.hpp): its 1-D eigen-
 // decompositions against the closed forms, its solutions against the CHOLMOD factor's on random
-// right-hand sides for every kind of box side, the zero-mode convention, second order through
+// right-hand sides for every kind of box side, second order through
 // PoissonSolver, and the same bits for 1, 2 and 3 threads.
 #include "sim/aux_mesh.hpp"
 #include "sim/separable_poisson.hpp"
@@ -36,17 +36,6 @@ double relative_difference(const std::vector<double>& a, const std::vector<doubl
     s = std::max(s, std::abs(b[i]));
   }
   return d / s;
-}
-
-template <int D>
-typename SeparablePoisson<D>::Axes axes_of(const AuxMesh<D>& mesh) {
-  typename SeparablePoisson<D>::Axes axes;
-  for (int a = 0; a < D; ++a)
-    axes[a] = SeparableAxis{mesh.cells(a),
-                            mesh.spacing(a),
-                            mesh.periodic(a),
-                            {mesh.dirichlet(a, 0), mesh.dirichlet(a, 1)}};
-  return axes;
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -146,7 +135,7 @@ void expect_equals_cholmod(const AuxMesh<D>& mesh, unsigned seed) {
   for (std::size_t i = 0; i < q.size(); ++i) b[i] = -(q[i] - mean) / 2.5;
   for (M method : {M::Dense, M::Tridiagonal}) {
     if (method == M::Tridiagonal && mesh.periodic(D - 1)) continue;
-    SeparablePoisson<D> s(axes_of(mesh), method);
+    SeparablePoisson<D> s(separable_axes(mesh), method);
     s.solve(b, x);
     EXPECT_LT(relative_difference(x, reference), 1e-12)
         << (method == M::Dense ? "dense" : "tridiagonal");
@@ -221,26 +210,6 @@ TEST(SeparablePoisson, PreconditionerEqualsTheFactors) {
 
 // ------------------------------------------------------------------------------------------------
 // Through PoissonSolver: the conventions and the order of the method
-
-TEST(SeparablePoisson, MeanOfTheRightHandSideRemovedAndZeroMeanSolution) {
-  const AuxMesh<2> mesh(box<2>(Vec<2>(1.0, 1.0)), 1.0 / 20, {false, true});
-  PoissonSolver<2> solver(mesh);
-  solver.set_box_solver(BoxSolver::Separable);
-  solver.set_constant_coefficient(1.0);
-  auto q = random_values(mesh.size(), 31);
-  auto shifted = q;
-  for (double& v : shifted) v += 3.7;
-  std::vector<double> a(mesh.size()), b(mesh.size());
-  solver.solve(q, a);
-  solver.solve(shifted, b);
-  EXPECT_LT(relative_difference(a, b), 1e-12);
-  double mean = 0.0;
-  for (double v : b) mean += v;
-  EXPECT_NEAR(mean / static_cast<double>(b.size()), 0.0, 1e-15);
-  std::vector<double> c(mesh.size(), 2.0);  // entirely incompatible: phi = 0
-  solver.solve(c, b);
-  for (double v : b) EXPECT_EQ(v, 0.0);
-}
 
 template <int D>
 double manufactured_error(int n, const std::array<bool, D>& periodic,
@@ -339,7 +308,7 @@ TEST(SeparablePoisson, AutoChoosesByWorkPerCell) {
 template <int D>
 void expect_same_bits_for_any_threads(const AuxMesh<D>& mesh,
                                       typename SeparablePoisson<D>::Method method) {
-  SeparablePoisson<D> s(axes_of(mesh), method);
+  SeparablePoisson<D> s(separable_axes(mesh), method);
   auto b = random_values(mesh.size(), 41);
   double mean = 0.0;
   for (double v : b) mean += v;
