@@ -6,6 +6,7 @@
 // outlets: zero value on the face (homogeneous Dirichlet, the outlet's reference pressure).
 #pragma once
 
+#include "separable_poisson.hpp"
 #include "types.hpp"
 
 #include <algorithm>
@@ -166,6 +167,10 @@ class AuxMesh {
   bool face_closed(int axis, std::size_t lo, std::size_t hi) const;
 };
 
+// The axes of a mesh as SeparablePoisson takes them (2-D, 3-D).
+template <int D>
+typename SeparablePoisson<D>::Axes separable_axes(const AuxMesh<D>& mesh);
+
 // Solves div(beta grad phi) = q on an AuxMesh with second-order finite volumes (5-point stencil in
 // 2-D), beta given per cell and averaged to faces harmonically. The Neumann / periodic problem is
 // singular: the mean of q is removed (compatibility condition, integral of q = 0) and the constant
@@ -221,6 +226,14 @@ class PoissonSolver {
   bool factor_is_supernodal() const;
   // PCG stopping tolerance on the relative residual (default 1e-10) and iteration cap.
   void set_cg_tolerance(double relative_tolerance, int max_iterations = 500);
+
+  // The filled box (no geometry; 2-D and 3-D) with a constant coefficient: its solves, and the
+  // preconditioner of PreconditionedCG, by the separable eigen-decomposition of the operator
+  // (separable_poisson.hpp) instead of the CHOLMOD factor (same solution to round-off). Auto:
+  // where that is the faster; Cholmod: never (the factor is then made at the next solve).
+  enum class BoxSolver { Auto, Cholmod, Separable };
+  void set_box_solver(BoxSolver solver);
+  bool uses_separable() const;  // do the constant-coefficient solves take it (now)?
 
  private:
   struct Impl;

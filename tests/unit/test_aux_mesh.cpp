@@ -447,9 +447,13 @@ TEST(PoissonSolver, VariableCoefficientBothStrategiesConvergeAndAgree) {
 // ------------------------------------------------------------------------------------------------
 // PoissonSolver: compatibility, constants, factor reuse
 
-TEST(PoissonSolver, CompatibilityMeanOfRhsRemovedAndSolutionHasZeroMean) {
+// Through the factor and the separable solver (sim/separable_poisson.hpp) alike.
+class Compatibility : public ::testing::TestWithParam<PoissonSolver<2>::BoxSolver> {};
+
+TEST_P(Compatibility, MeanOfRhsRemovedAndSolutionHasZeroMean) {
   AuxMesh<2> mesh(unit_box<2>(), 1.0 / 24, {false, true});
   PoissonSolver<2> solver(mesh);
+  solver.set_box_solver(GetParam());
   solver.set_constant_coefficient(1.0);
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
@@ -471,12 +475,18 @@ TEST(PoissonSolver, CompatibilityMeanOfRhsRemovedAndSolutionHasZeroMean) {
   std::vector<double> c(mesh.size(), 2.0);
   solver.solve(c, b);
   for (double v : b) EXPECT_EQ(v, 0.0);
+  EXPECT_EQ(solver.uses_separable(), GetParam() == PoissonSolver<2>::BoxSolver::Separable);
 }
+
+INSTANTIATE_TEST_SUITE_P(PoissonSolver, Compatibility,
+                         ::testing::Values(PoissonSolver<2>::BoxSolver::Cholmod,
+                                           PoissonSolver<2>::BoxSolver::Separable));
 
 TEST(PoissonSolver, FactorsAreReused) {
   using S = PoissonSolver<2>::VariableStrategy;
   AuxMesh<2> mesh(unit_box<2>(), 1.0 / 32, {false, false});
   PoissonSolver<2> solver(mesh);
+  solver.set_box_solver(PoissonSolver<2>::BoxSolver::Cholmod);  // the factors, not the separable
   EXPECT_EQ(solver.symbolic_analyses(), 0);
   EXPECT_EQ(solver.numeric_factorisations(), 0);
   std::vector<double> q = sample<2>(mesh, [](const Vec<2>& x) { return x[0] * x[0] - x[1]; });
@@ -568,10 +578,11 @@ TEST(PoissonSolver, EdgeCasesAndOrderings) {
   AuxMesh<2> mesh(unit_box<2>(), 1.0 / 40, {true, false});
   std::vector<double> q(mesh.size()), ref(mesh.size()), phi(mesh.size());
   for (double& v : q) v = u(rng);
-  PoissonSolver<2>(mesh, F::Simplicial, O::Amd).solve(q, ref);
+  PoissonSolver<2>(mesh, F::Simplicial, O::Amd).solve(q, ref);  // the separable solver
   for (F f : {F::Auto, F::Simplicial, F::Supernodal}) {
     for (O o : {O::Auto, O::Amd, O::Metis, O::NestedDissection}) {
       PoissonSolver<2> solver(mesh, f, o);
+      solver.set_box_solver(PoissonSolver<2>::BoxSolver::Cholmod);
       solver.solve(q, phi);
       EXPECT_LT(solver.last_residual(), 1e-12);
       EXPECT_LT(max_abs_diff(phi, ref), 1e-10);
