@@ -54,8 +54,7 @@ template <int D>
 double SeparablePoisson<D>::work_per_cell(const Axes& axes, Method method) {
   double work = 0.0;
   for (int a = 0; a < (method == Method::Dense ? D : D - 1); ++a) {
-    const bool mirror = axes[a].dirichlet[0] == axes[a].dirichlet[1] && axes[a].cells > 1;
-    work += mirror ? axes[a].cells / 2 : axes[a].cells;
+    work += has_mirror(axes[a]) ? axes[a].cells / 2 : axes[a].cells;
   }
   return work;
 }
@@ -81,15 +80,8 @@ SeparablePoisson<D>::SeparablePoisson(const Axes& axes, Method method) : method_
   }
   if (method_ == Method::Dense) {
     inv_sum_.resize(size_);
-    for (std::size_t id = 0; id < size_; ++id) {
-      std::size_t rest = id;
-      double sum = 0.0;
-      for (int a = 0; a < D; ++a) {
-        sum += lambda_[a][static_cast<Eigen::Index>(rest % static_cast<std::size_t>(n_[a]))];
-        rest /= static_cast<std::size_t>(n_[a]);
-      }
-      inv_sum_[id] = (singular_ && id == 0) ? 0.0 : 1.0 / sum;  // the zero mode dropped
-    }
+    for (std::size_t id = 0; id < size_; ++id)  // the zero mode dropped
+      inv_sum_[id] = (singular_ && id == 0) ? 0.0 : 1.0 / eigenvalue_sum(id, D);
   } else {
     const Matrix t = axis_operator(axes[D - 1]);
     const int nl = n_[D - 1];
@@ -101,6 +93,7 @@ SeparablePoisson<D>::SeparablePoisson(const Axes& axes, Method method) : method_
     }
     modes_ = size_ / static_cast<std::size_t>(nl);
     factor_tridiagonal();
+    if (singular_) mode0_.resize(static_cast<std::size_t>(nl));
   }
   work_.resize(3 * size_);
 }
@@ -111,7 +104,7 @@ template <int D>
 void SeparablePoisson<D>::decompose(int a, const SeparableAxis& spec) {
   const Matrix t = axis_operator(spec);
   const int n = spec.cells, half = n / 2, ne = n - half;
-  mirror_[a] = spec.dirichlet[0] == spec.dirichlet[1] && n > 1;
+  mirror_[a] = has_mirror(spec);
   auto eigen = [](const Matrix& m, Eigen::VectorXd& values, Matrix& vectors) {
     Eigen::SelfAdjointEigenSolver<Matrix> eig(m);
     if (eig.info() != Eigen::Success)
@@ -160,6 +153,16 @@ void SeparablePoisson<D>::decompose(int a, const SeparableAxis& spec) {
   }
 }
 
+template <int D>
+double SeparablePoisson<D>::eigenvalue_sum(std::size_t mode, int axes) const {
+  double sum = 0.0;
+  for (int a = 0; a < axes; ++a) {
+    sum += lambda_[a][static_cast<Eigen::Index>(mode % static_cast<std::size_t>(n_[a]))];
+    mode /= static_cast<std::size_t>(n_[a]);
+  }
+  return sum;
+}
+
 // Per mode m of the axes but the last (eigenvalue sum Lambda): the L U factors of the tridiagonal
 // T_last + Lambda I, L with unit diagonal (multipliers), U with the pivots and T's off-diagonal.
 template <int D>
@@ -169,12 +172,7 @@ void SeparablePoisson<D>::factor_tridiagonal() {
   inv_pivot_.assign(nl * modes_, 0.0);
   for (std::size_t m = 0; m < modes_; ++m) {
     if (singular_ && m == 0) continue;  // singular: zero_mode_of_last_axis()
-    std::size_t rest = m;
-    double lambda = 0.0;
-    for (int a = 0; a + 1 < D; ++a) {
-      lambda += lambda_[a][static_cast<Eigen::Index>(rest % static_cast<std::size_t>(n_[a]))];
-      rest /= static_cast<std::size_t>(n_[a]);
-    }
+    const double lambda = eigenvalue_sum(m, D - 1);
     double pivot = diag_[0] + lambda;
     inv_pivot_[m] = 1.0 / pivot;
     for (std::size_t k = 1; k < nl; ++k) {
@@ -301,8 +299,6 @@ template <int D>
 void SeparablePoisson<D>::solve(std::span<const double> b, std::span<double> x) {
   if (b.size() != size_ || x.size() != size_)
     throw std::invalid_argument("SeparablePoisson::solve: field size differs from the mesh");
-  if (singular_ && method_ == Method::Tridiagonal)
-    mode0_.resize(static_cast<std::size_t>(n_[D - 1]));
   const int transformed = method_ == Method::Dense ? D : D - 1;
 #pragma omp parallel if (size_ >= kParallelCells)
   {

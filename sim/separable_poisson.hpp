@@ -63,7 +63,14 @@ class SeparablePoisson {
   Method method() const { return method_; }
 
  private:
+  // Does T_a commute with the axis' reflection (both ends alike: walls, Dirichlet faces or
+  // periodic)? Then its even and odd halves are decomposed apart.
+  static bool has_mirror(const SeparableAxis& axis) {
+    return axis.dirichlet[0] == axis.dirichlet[1] && axis.cells > 1;
+  }
   void decompose(int axis, const SeparableAxis& spec);  // lambda_, q_, even_, odd_ of an axis
+  // The sum of the eigenvalues of mode `mode` of the first `axes` axes (x fastest).
+  double eigenvalue_sum(std::size_t mode, int axes) const;
   // out = in transformed along `axis` with Q_a^T (forward) or Q_a (back); `scratch` as large.
   void transform(int axis, bool forward, const double* in, double* out, double* scratch) const;
   // The same on one panel: the n_a x w matrices x -> y (columns: lines along the axis).

@@ -1,13 +1,13 @@
 // LdlSolve (sim/ldl_solve.hpp), the two-core back-substitution of the Poisson solves: against
 // CHOLMOD's own cholmod_solve2 with the same factor, and bit for bit for one and two threads.
 #include "sim/ldl_solve.hpp"
+#include "solver_comparison.hpp"
 
 #include <cholmod.h>
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include <cmath>
-#include <random>
 #include <vector>
 
 namespace {
@@ -78,22 +78,8 @@ struct Factored {
   }
 };
 
-std::vector<double> random_rhs(std::size_t n) {
-  std::mt19937 rng(5);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<double> b(n);
-  for (double& v : b) v = u(rng);
-  return b;
-}
-
-double relative_difference(const std::vector<double>& a, const std::vector<double>& b) {
-  double d = 0, s = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    d = std::max(d, std::abs(a[i] - b[i]));
-    s = std::max(s, std::abs(b[i]));
-  }
-  return d / s;
-}
+std::vector<double> random_rhs(std::size_t n) { return sph::testing::random_values(n, 5); }
+using sph::testing::relative_difference;
 
 void check_against_cholmod(int nx, int ny, int ordering, bool expect_tasks) {
   Factored f(nx, ny, true, ordering);

@@ -4,6 +4,7 @@
 // PoissonSolver, and the same bits for 1, 2 and 3 threads.
 #include "sim/aux_mesh.hpp"
 #include "sim/separable_poisson.hpp"
+#include "solver_comparison.hpp"
 
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -12,7 +13,6 @@
 #include <cmath>
 #include <functional>
 #include <numbers>
-#include <random>
 #include <vector>
 
 namespace sph {
@@ -21,22 +21,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 using BoxSolver = PoissonSolver<2>::BoxSolver;
 
-std::vector<double> random_values(std::size_t n, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::vector<double> v(n);
-  for (double& x : v) x = u(rng);
-  return v;
-}
-
-double relative_difference(const std::vector<double>& a, const std::vector<double>& b) {
-  double d = 0.0, s = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    d = std::max(d, std::abs(a[i] - b[i]));
-    s = std::max(s, std::abs(b[i]));
-  }
-  return d / s;
-}
+using testing::random_values;
+using testing::relative_difference;
 
 // ------------------------------------------------------------------------------------------------
 // The 1-D operators' eigen-decompositions
